@@ -1,0 +1,291 @@
+# Makefile.am for volpack-stereo: one non-recursive Makefile for the
+# library, the examples, the tests and the man pages.
+# Reasons behind the choices: ../shared/reference/build-notes.md (P1-P17).
+
+ACLOCAL_AMFLAGS = -I m4
+
+AM_CPPFLAGS = -I$(top_srcdir)/include -I$(top_srcdir)/src $(CMOCKA_CFLAGS)
+# -ffp-contract=off: no fused multiply-add, so results are the same on every
+# architecture and with every -march (bit-exact tests, stereo == mono).
+AM_CFLAGS = -std=gnu11 -Wall -Wextra -ffp-contract=off
+AM_CXXFLAGS = -Wall -Wextra $(OIIO_CFLAGS)
+
+noinst_LTLIBRARIES =
+noinst_PROGRAMS =
+check_LTLIBRARIES =
+check_PROGRAMS =
+TESTS =
+EXTRA_DIST =
+CLEANFILES =
+
+# ---------------------------------------------------------------------------
+# The library.  All C sources go into a convenience library that the unit
+# tests link directly (so they reach the internal vp_* calls); libvolpack.la
+# is made from it and exports only the public API (src/libvolpack.map).
+# libvolpack is pure C and links only libm: no OpenImageIO, no C++.
+
+noinst_LTLIBRARIES += libvolpack_core.la
+libvolpack_core_la_SOURCES = \
+	include/volpack.h \
+	src/vp_internal.h \
+	src/context.c \
+	src/volume.c \
+	src/normals.c \
+	src/classify.c \
+	src/rle.c \
+	src/matrix.c \
+	src/view.c \
+	src/shade.c \
+	src/composite.c \
+	src/composite_body.h \
+	src/warp.c \
+	src/render.c \
+	src/stereo.c \
+	src/file.c \
+	src/unimpl.c
+libvolpack_core_la_LIBADD = $(LIBM)
+
+lib_LTLIBRARIES = libvolpack.la
+include_HEADERS = include/volpack.h
+libvolpack_la_SOURCES =
+libvolpack_la_LIBADD = libvolpack_core.la $(LIBM)
+# --no-undefined: every symbol resolved at link time;
+# --no-undefined-version: every name in the map must be defined (so each
+# public function of volpack.h exists, if only as a stub in unimpl.c).
+libvolpack_la_LDFLAGS = -version-info $(VP_LT_VERSION) -no-undefined \
+	-Wl,--no-undefined -Wl,--no-undefined-version \
+	-Wl,--version-script=$(srcdir)/src/libvolpack.map
+libvolpack_la_DEPENDENCIES = libvolpack_core.la $(srcdir)/src/libvolpack.map
+EXTRA_DIST += src/libvolpack.map
+
+pkgconfig_DATA = volpack.pc
+
+# man pages: doc/volpack.3 and one page per public function
+include doc/Makefile.inc
+EXTRA_DIST += doc/Makefile.inc
+
+# ---------------------------------------------------------------------------
+# Examples (built by "make", not installed).
+#
+# examples/libvpexample.la: the built-in phantom and the .den reader (C).
+# examples/libvpimage.la:   image files through OpenImageIO (C++); only the
+#                           programs that write images link it.
+
+noinst_LTLIBRARIES += examples/libvpexample.la
+examples_libvpexample_la_SOURCES = examples/phantom.c examples/phantom.h
+examples_libvpexample_la_LIBADD = $(LIBM)
+
+noinst_PROGRAMS += examples/bench_render examples/bench_stereo
+examples_bench_render_SOURCES = examples/bench_render.c
+examples_bench_render_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
+examples_bench_render_LDFLAGS = -no-install
+examples_bench_stereo_SOURCES = examples/bench_stereo.c
+examples_bench_stereo_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
+examples_bench_stereo_LDFLAGS = -no-install
+
+if HAVE_OIIO
+noinst_LTLIBRARIES += examples/libvpimage.la
+examples_libvpimage_la_SOURCES = examples/vp_image.cpp examples/vp_image.h
+examples_libvpimage_la_LIBADD = $(OIIO_LIBS)
+
+noinst_PROGRAMS += examples/vpdemo
+examples_vpdemo_SOURCES = examples/vpdemo.c
+examples_vpdemo_LDADD = examples/libvpexample.la examples/libvpimage.la \
+	libvolpack.la $(LIBM)
+examples_vpdemo_LDFLAGS = -no-install
+# Link with the C++ driver: libvpimage is C++ and libtool drops -lstdc++
+# from convenience libraries (P1, P2).  The file never exists.
+nodist_EXTRA_examples_vpdemo_SOURCES = examples/cxxlink-dummy.cxx
+endif
+
+# "make bench": build and run the benchmarks (BENCH_ARGS are passed on).
+BENCH_ARGS =
+bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT)
+	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
+	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
+	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS)
+
+# "make demo": render the built-in phantom (and brainsmall if the shared data
+# is there) into the build directory, then try the stereo pair.
+# TODO: once vpRenderStereo works, make the stereo run the default and stop
+# tolerating its failure.
+if HAVE_OIIO
+demo: examples/vpdemo$(EXEEXT)
+	./examples/vpdemo$(EXEEXT) -o '$(abs_builddir)/vpdemo.png'
+	@if test -f '$(VOLPACK_SHARED)/data/brainsmall.den'; then \
+	  echo "./examples/vpdemo -o '$(abs_builddir)/vpdemo-brain.png' '$(VOLPACK_SHARED)/data/brainsmall.den'"; \
+	  ./examples/vpdemo$(EXEEXT) -o '$(abs_builddir)/vpdemo-brain.png' \
+	    '$(VOLPACK_SHARED)/data/brainsmall.den' || exit 1; \
+	fi
+	@echo "./examples/vpdemo -stereo -o '$(abs_builddir)/vpdemo.png'"; \
+	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png' || \
+	  echo "note: stereo rendering is not available yet (see above); the mono image is $(abs_builddir)/vpdemo.png"
+else
+demo:
+	@echo "The demo needs OpenImageIO: install libopenimageio-dev and re-run configure." >&2; exit 1
+endif
+
+CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
+	vpdemo_sbs.png vpdemo_anaglyph.png
+
+# ---------------------------------------------------------------------------
+# Tests: CMocka, one group per binary, TAP output through test/cmocka-tap.sh
+# (P6, P7); -no-install makes real ELF binaries (valgrind works, P8).
+# The tests get these environment variables:
+#   VOLPACK_SHARED   the shared data folder (data/brainsmall.den, reference/)
+#   VP_TEST_OUTDIR   a writable folder for output files (removed by make clean)
+#   VP_TOP_SRCDIR, VP_TOP_BUILDDIR  absolute source and build directories
+#   VP_LIBDIR        $(abs_top_builddir)/.libs (libvolpack.so / libvolpack.a)
+#   VP_LIBTOOL       the libtool script, to link against libvolpack.la
+#   VP_ENABLE_SHARED, VP_ENABLE_STATIC  yes/no
+#   VP_HAVE_OIIO     yes/no (examples/vpdemo is built)
+#   VP_VALGRIND      the VALGRIND command (empty unless make check-valgrind)
+#   CC, VP_CFLAGS, VP_CPPFLAGS (-I.../include), VP_LIBM
+
+if ENABLE_TESTS
+check_LTLIBRARIES += test/libvptest.la
+test_libvptest_la_SOURCES = test/testutil.c test/testutil.h
+
+VP_TEST_LIBS = test/libvptest.la libvolpack_core.la $(CMOCKA_LIBS) $(LIBM)
+VP_UNIT_TESTS = \
+	test/test_context \
+	test/test_matrix \
+	test/test_normals \
+	test/test_shade \
+	test/test_classify \
+	test/test_view \
+	test/test_render \
+	test/test_reference \
+	test/test_stereo
+check_PROGRAMS += $(VP_UNIT_TESTS)
+TESTS += $(VP_UNIT_TESTS) test/test_examples.sh
+
+test_test_context_SOURCES = test/test_context.c
+test_test_context_LDADD = $(VP_TEST_LIBS)
+test_test_context_LDFLAGS = -no-install
+test_test_matrix_SOURCES = test/test_matrix.c
+test_test_matrix_LDADD = $(VP_TEST_LIBS)
+test_test_matrix_LDFLAGS = -no-install
+test_test_normals_SOURCES = test/test_normals.c
+test_test_normals_LDADD = $(VP_TEST_LIBS)
+test_test_normals_LDFLAGS = -no-install
+test_test_shade_SOURCES = test/test_shade.c
+test_test_shade_LDADD = $(VP_TEST_LIBS)
+test_test_shade_LDFLAGS = -no-install
+test_test_classify_SOURCES = test/test_classify.c
+test_test_classify_LDADD = $(VP_TEST_LIBS)
+test_test_classify_LDFLAGS = -no-install
+test_test_view_SOURCES = test/test_view.c
+test_test_view_LDADD = $(VP_TEST_LIBS)
+test_test_view_LDFLAGS = -no-install
+test_test_render_SOURCES = test/test_render.c
+test_test_render_LDADD = $(VP_TEST_LIBS)
+test_test_render_LDFLAGS = -no-install
+test_test_reference_SOURCES = test/test_reference.c
+test_test_reference_LDADD = $(VP_TEST_LIBS)
+test_test_reference_LDFLAGS = -no-install
+test_test_stereo_SOURCES = test/test_stereo.c
+test_test_stereo_LDADD = $(VP_TEST_LIBS)
+test_test_stereo_LDFLAGS = -no-install
+endif
+EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh
+
+TEST_EXTENSIONS = .sh
+VALGRIND =
+LOG_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
+LOG_COMPILER = $(SHELL) $(top_srcdir)/test/cmocka-tap.sh $(VALGRIND)
+# the shell test prints TAP itself
+SH_LOG_DRIVER = $(LOG_DRIVER)
+SH_LOG_COMPILER = $(SHELL)
+AM_TESTS_ENVIRONMENT = \
+	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
+	VP_TEST_OUTDIR='$(abs_builddir)/test-output'; export VP_TEST_OUTDIR; \
+	$(MKDIR_P) "$$VP_TEST_OUTDIR"; \
+	VP_TOP_SRCDIR='$(abs_top_srcdir)'; export VP_TOP_SRCDIR; \
+	VP_TOP_BUILDDIR='$(abs_top_builddir)'; export VP_TOP_BUILDDIR; \
+	VP_LIBDIR='$(abs_top_builddir)/.libs'; export VP_LIBDIR; \
+	VP_LIBTOOL='$(abs_top_builddir)/libtool'; export VP_LIBTOOL; \
+	VP_ENABLE_SHARED='$(VP_ENABLE_SHARED)'; export VP_ENABLE_SHARED; \
+	VP_ENABLE_STATIC='$(VP_ENABLE_STATIC)'; export VP_ENABLE_STATIC; \
+	VP_HAVE_OIIO='$(VP_HAVE_OIIO)'; export VP_HAVE_OIIO; \
+	VP_VALGRIND='$(VALGRIND)'; export VP_VALGRIND; \
+	CC='$(CC)'; export CC; \
+	VP_CFLAGS='$(CFLAGS)'; export VP_CFLAGS; \
+	VP_CPPFLAGS='-I$(abs_top_srcdir)/include'; export VP_CPPFLAGS; \
+	VP_LIBM='$(LIBM)'; export VP_LIBM;
+if HAVE_OIIO
+VP_HAVE_OIIO = yes
+else
+VP_HAVE_OIIO = no
+endif
+
+# "make check-valgrind": the tests under memcheck (definite leaks only: OIIO
+# and its dependencies leave "possibly lost" blocks, P17).
+check-valgrind:
+	$(MAKE) $(AM_MAKEFLAGS) check \
+	  VALGRIND='valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite'
+
+# "make check" also checks the API contract (check-api):
+#  - src/libvolpack.map and doc/Makefile.inc list exactly the functions of
+#    include/volpack.h;
+#  - the built libvolpack.so exports exactly those, has SONAME
+#    libvolpack.so.1 and needs only libm and libc.
+check-local: check-api
+check-api: $(lib_LTLIBRARIES)
+	@set -e; fail=0; tmp=api-check.tmp; rm -rf $$tmp; mkdir $$tmp; \
+	$(SED) -n 's/^.*[^A-Za-z0-9_]\(vp[A-Za-z0-9_]*\) ANSI_ARGS.*$$/\1/p' \
+	  $(srcdir)/include/volpack.h | LC_ALL=C sort -u >$$tmp/header; \
+	$(SED) -n 's/^ *\(vp[A-Za-z0-9_]*\);.*$$/\1/p' \
+	  $(srcdir)/src/libvolpack.map | LC_ALL=C sort -u >$$tmp/map; \
+	$(SED) -n 's/^.*doc\/\(vp[A-Za-z0-9_]*\)\.3.*$$/\1/p' \
+	  $(srcdir)/doc/Makefile.inc | LC_ALL=C sort -u >$$tmp/man; \
+	n=`wc -l <$$tmp/header`; \
+	if ! cmp -s $$tmp/header $$tmp/map; then \
+	  echo "check-api: src/libvolpack.map differs from include/volpack.h:"; \
+	  diff $$tmp/header $$tmp/map || :; fail=1; fi; \
+	if ! cmp -s $$tmp/header $$tmp/man; then \
+	  echo "check-api: doc/Makefile.inc differs from include/volpack.h:"; \
+	  diff $$tmp/header $$tmp/man || :; fail=1; fi; \
+	so=.libs/libvolpack.so.1; \
+	if test -f $$so; then \
+	  $(NM) -D --defined-only $$so | \
+	    $(AWK) '$$2 ~ /^[A-Z]$$/ {print $$3}' | LC_ALL=C sort -u >$$tmp/so; \
+	  if ! cmp -s $$tmp/header $$tmp/so; then \
+	    echo "check-api: $$so exports other symbols than include/volpack.h declares:"; \
+	    diff $$tmp/header $$tmp/so || :; fail=1; fi; \
+	  $(OBJDUMP) -p $$so >$$tmp/dyn; \
+	  if ! grep -q 'SONAME *libvolpack\.so\.1$$' $$tmp/dyn; then \
+	    echo "check-api: $$so has no SONAME libvolpack.so.1"; fail=1; fi; \
+	  bad=`$(AWK) '$$1 == "NEEDED" && $$2 !~ /^lib[mc]\.so\./ {print $$2}' $$tmp/dyn`; \
+	  if test -n "$$bad"; then \
+	    echo "check-api: $$so needs more than libm and libc:" $$bad; fail=1; fi; \
+	fi; \
+	rm -rf $$tmp; \
+	if test $$fail = 0; then echo "check-api: OK ($$n public functions)"; fi; \
+	exit $$fail
+
+clean-local:
+	-rm -rf test-output api-check.tmp
+
+# Files and folders other people may add; distributed when present.
+dist-hook:
+	@for d in test/corpus test/data test/ref; do \
+	  if test -d '$(srcdir)/'$$d; then \
+	    $(MKDIR_P) '$(distdir)/'$$d && \
+	    cp -pR '$(srcdir)/'$$d/. '$(distdir)/'$$d/ || exit 1; \
+	  fi; \
+	done; \
+	for f in '$(srcdir)'/doc/*.md '$(srcdir)'/examples/README*; do \
+	  if test -f "$$f"; then \
+	    d=`echo "$$f" | $(SED) 's|^.*/\([^/]*\)/[^/]*$$|\1|'`; \
+	    $(MKDIR_P) '$(distdir)/'$$d && cp -p "$$f" '$(distdir)/'$$d/ || exit 1; \
+	  fi; \
+	done
+
+EXTRA_DIST += README.md autogen.sh
+
+# distcheck configures the unpacked tarball elsewhere: hand it the shared
+# data folder this tree found.
+AM_DISTCHECK_CONFIGURE_FLAGS = VOLPACK_SHARED='$(VOLPACK_SHARED)'
+
+.PHONY: bench demo check-api check-valgrind

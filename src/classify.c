@@ -1,0 +1,527 @@
+/*
+ * classify.c: classifier tables, ramps, and classification of raw voxels,
+ * 8-bit scalars or application scanlines into the Z run-length copy (the
+ * other copies are made from it on demand, see rle.c).
+ *
+ * All three entry points feed one scanline builder, so they produce the
+ * same volume from the same voxels.  A new volume is built aside and only
+ * replaces the old one when complete: a failure leaves the context as it
+ * was.
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "vp_internal.h"
+
+/* The scanline body is stamped out per parameter count; without the forced
+ * inline GCC may keep one generic copy. */
+#if defined(__GNUC__)
+#define FORCE_INLINE inline __attribute__((always_inline))
+#else
+#define FORCE_INLINE inline
+#endif
+
+/* From rle.c; vp_internal.h is a fixed contract, so declared here. */
+unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
+                               unsigned opaque);
+vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
+
+vpResult vpSetClassifierTable(vpContext *vpc, int param_num, int param_field,
+                              float *table, int table_size)
+{
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    if (param_num < 0 || param_num >= vpc->num_clsfy_params ||
+        param_num >= VP_MAX_FIELDS)
+        return vp_error(vpc, VPERROR_BAD_VALUE);
+    if (param_field < 0 || param_field >= vpc->num_voxel_fields)
+        return vp_error(vpc, VPERROR_BAD_VALUE);
+    /* Kept by pointer: applications edit the table in place and only
+     * reclassify.  The size is checked when it is used. */
+    vpc->param_field[param_num] = param_field;
+    vpc->clsfy_table[param_num] = table;
+    vpc->clsfy_table_size[param_num] = table_size;
+    return VP_OK;
+}
+
+vpResult vpRamp(float *dst, int stride, int num_points, int *ramp_x,
+                float *ramp_y)
+{
+    /* No context here, so errors are returned, not recorded (VolPack 1.0). */
+    if (dst == NULL || ramp_x == NULL || ramp_y == NULL || num_points < 1)
+        return VPERROR_BAD_VALUE;
+    for (int p = 1; p < num_points; p++)
+        if (ramp_x[p] <= ramp_x[p - 1])
+            return VPERROR_BAD_VALUE;
+    if (num_points == 1) {
+        *(float *)((char *)dst + (ptrdiff_t)ramp_x[0] * stride) = ramp_y[0];
+        return VP_OK;
+    }
+    for (int p = 0; p + 1 < num_points; p++) {
+        int x0 = ramp_x[p], x1 = ramp_x[p + 1];
+        double y0 = ramp_y[p];
+        double slope = ((double)ramp_y[p + 1] - y0) / (double)(x1 - x0);
+        for (int x = x0; x <= x1; x++)
+            *(float *)((char *)dst + (ptrdiff_t)x * stride) =
+                (float)(y0 + slope * (double)(x - x0));
+    }
+    return VP_OK;
+}
+
+/* ---------------------------------------------------------------------- */
+
+/* What classification needs from the context, gathered once per volume so
+ * the per-voxel loop touches nothing else. */
+typedef struct {
+    int nparams;
+    const float *table[VP_MAX_FIELDS];
+    int offset[VP_MAX_FIELDS], size[VP_MAX_FIELDS];
+    unsigned max[VP_MAX_FIELDS];
+    double min_opacity; /* as set, recorded in the volume */
+    float threshold;    /* VolPack 1.0 compares in float: the kept set
+                         * then matches its files exactly */
+    int bytes1;         /* every parameter field is one byte */
+    int copy;           /* raw bytes copied into a record */
+    int rec4;           /* 4-byte records copied whole from the raw voxel */
+    int rle_bpv;
+} Plan;
+
+static void plan_init(const vpContext *vpc, double min_opacity, Plan *pl)
+{
+    int raw_bpv = vpc->raw_bytes_per_voxel;
+
+    pl->nparams = vpc->num_clsfy_params;
+    pl->bytes1 = 1;
+    for (int p = 0; p < pl->nparams; p++) {
+        int f = vpc->param_field[p];
+        pl->table[p] = vpc->clsfy_table[p];
+        pl->offset[p] = vpc->field_offset[f];
+        pl->size[p] = vpc->field_size[f];
+        pl->max[p] = (unsigned)vpc->field_max[f];
+        pl->bytes1 &= pl->size[p] == 1;
+    }
+    pl->min_opacity = min_opacity;
+    pl->threshold = (float)min_opacity;
+    pl->rle_bpv = vp_rle_bytes_per_voxel(vpc);
+    /* Padding to the alignment may reach past a short raw voxel; those
+     * record bytes are zero instead of read from the next voxel. */
+    pl->copy = pl->rle_bpv - 1 < raw_bpv ? pl->rle_bpv - 1 : raw_bpv;
+    /* Then the copied opacity slot is simply overwritten. */
+    pl->rec4 = pl->rle_bpv == 4 && raw_bpv >= 4;
+}
+
+/* Must equal vp_voxel_opacity (volume.c), only without the context.  np
+ * and bytes1 are constants in each instance (np 0: any count; bytes1:
+ * every parameter field is one byte).  The caller passes its own copy of
+ * the plan: record stores are char stores, which may alias anything, so a
+ * plan read through a pointer would be reloaded for every voxel. */
+static FORCE_INLINE float plan_opacity(const Plan pl, const unsigned char *v,
+                                       const int np, const int bytes1)
+{
+    const int n = np > 0 ? np : pl.nparams;
+    float opacity = 1.0f;
+
+    for (int p = 0; p < n; p++) {
+        unsigned x;
+        if (bytes1)
+            x = v[pl.offset[p]];
+        else
+            x = vp_field_value(v + pl.offset[p], pl.size[p]);
+        if (x > pl.max[p])
+            x = pl.max[p];
+        opacity *= pl.table[p][x];
+    }
+    return opacity;
+}
+
+static inline unsigned char opacity_byte(float opacity)
+{
+    float q = 255.0f * opacity;
+
+    if (!(q > 0.0f))
+        return 0;
+    if (q >= 255.0f)
+        return 255;
+    return (unsigned char)(int)q;
+}
+
+static void cv_free(vpContext *vpc, vpClassified *cv)
+{
+    if (cv == NULL)
+        return;
+    for (int a = 0; a < 3; a++)
+        vp_rle_free(vpc, cv->axis[a]);
+    vp_free(vpc, cv);
+}
+
+void vp_destroy_classified(vpContext *vpc)
+{
+    if (vpc == NULL)
+        return;
+    cv_free(vpc, vpc->cv);
+    vpc->cv = NULL;
+}
+
+vpResult vpDestroyClassifiedVolume(vpContext *vpc)
+{
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    vp_destroy_classified(vpc);
+    return VP_OK;
+}
+
+static size_t scanline_count(const vpClassified *cv)
+{
+    return (size_t)cv->ylen * (size_t)cv->zlen;
+}
+
+/* An empty volume of the context's size whose Z copy grows as scanlines
+ * arrive; NULL when out of memory. */
+static vpClassified *build_begin(vpContext *vpc, const Plan *pl)
+{
+    vpClassified *cv = vp_calloc(vpc, sizeof *cv, "vpClassified");
+    vpRLE *z;
+    size_t scans;
+
+    if (cv == NULL)
+        return NULL;
+    cv->xlen = vpc->xlen;
+    cv->ylen = vpc->ylen;
+    cv->zlen = vpc->zlen;
+    cv->rle_bpv = pl->rle_bpv;
+    cv->min_opacity = pl->min_opacity;
+    scans = scanline_count(cv);
+    z = cv->axis[VP_Z_AXIS] = vp_rle_create(vpc, cv->xlen, cv->ylen, cv->zlen);
+    if (z == NULL)
+        goto fail;
+    /* Reserve the worst case (every voxel kept, the most run bytes per
+     * scanline): pages never touched cost nothing, the tail is given back
+     * at the end, and nothing is copied while the volume grows.  Where the
+     * system refuses that much address space, start small and grow. */
+    cv->runs_cap = scans * ((size_t)cv->xlen + 2);
+    cv->data_cap = scans * (size_t)cv->xlen;
+    if (cv->data_cap <= SIZE_MAX / (size_t)cv->rle_bpv) {
+        z->runs = vp_alloc(vpc, cv->runs_cap, "RLE runs");
+        z->data = vp_alloc(vpc, cv->data_cap * (size_t)cv->rle_bpv,
+                           "RLE data");
+    }
+    if (z->runs == NULL || z->data == NULL) {
+        vp_free(vpc, z->runs);
+        vp_free(vpc, z->data);
+        /* (the worst case does not even fit size_t on 32-bit systems) */
+        cv->runs_cap = 2 * scans + (size_t)cv->xlen + 2;
+        cv->data_cap = scans * (size_t)cv->xlen / 16 + (size_t)cv->xlen;
+        z->runs = vp_alloc(vpc, cv->runs_cap, "RLE runs");
+        z->data = NULL;
+        if (cv->data_cap <= SIZE_MAX / (size_t)cv->rle_bpv)
+            z->data = vp_alloc(vpc, cv->data_cap * (size_t)cv->rle_bpv,
+                               "RLE data");
+        if (z->runs == NULL || z->data == NULL)
+            goto fail;
+    }
+    return cv;
+fail:
+    cv_free(vpc, cv);
+    return NULL;
+}
+
+/* Grows *buf so it holds at least need elements of elem bytes; leaves it
+ * untouched on failure. */
+static int reserve(vpContext *vpc, unsigned char **buf, size_t *cap,
+                   size_t need, size_t elem, const char *use)
+{
+    size_t ncap = *cap;
+    unsigned char *p;
+
+    if (need <= ncap)
+        return 1;
+    while (ncap < need)
+        ncap = ncap > SIZE_MAX / 2 ? need : 2 * ncap;
+    if (ncap > SIZE_MAX / elem)
+        return 0;
+    p = vp_realloc(vpc, *buf, ncap * elem, use);
+    if (p == NULL)
+        return 0;
+    *buf = p;
+    *cap = ncap;
+    return 1;
+}
+
+/* Classifies xlen voxels xstride bytes apart into records at data and run
+ * bytes at *runs; returns the number of records. */
+static FORCE_INLINE size_t encode_scanline(const Plan *pl,
+                                           const unsigned char *vox,
+                                           ptrdiff_t xstride, int xlen,
+                                           unsigned char **runs,
+                                           unsigned char *data,
+                                           const int np, const int bytes1,
+                                           const int rec4)
+{
+    const Plan plan = *pl;
+    const size_t bpv = (size_t)plan.rle_bpv;
+    const int copy = plan.copy;
+    const float threshold = plan.threshold;
+    unsigned char *r = *runs, *d = data;
+    unsigned t = 0, o = 0;
+
+    for (int x = 0; x < xlen; x++, vox += xstride) {
+        float opacity = plan_opacity(plan, vox, np, bytes1);
+        if (opacity > threshold) {
+            if (rec4) {
+                memcpy(d, vox, 4);
+            } else {
+                int b = 0;
+                for (; b < copy; b++)
+                    d[b] = vox[b];
+                for (; b < (int)bpv - 1; b++)
+                    d[b] = 0;
+            }
+            d[bpv - 1] = opacity_byte(opacity);
+            d += bpv;
+            o++;
+        } else {
+            if (o != 0) {
+                r = vp_rle_put_pair(r, t, o);
+                t = o = 0;
+            }
+            t++;
+        }
+    }
+    /* The scanline always ends after an opaque run, possibly empty. */
+    *runs = vp_rle_put_pair(r, t, o);
+    return (size_t)(d - data) / bpv;
+}
+
+/* Classifies and encodes the next scanline (xlen voxels, xstride bytes
+ * apart).  VPERROR_NO_MEMORY leaves cv as it was. */
+static vpResult build_scanline(vpContext *vpc, vpClassified *cv,
+                               const Plan *pl, const unsigned char *vox,
+                               ptrdiff_t xstride)
+{
+    vpRLE *z = cv->axis[VP_Z_AXIS];
+    size_t s = (size_t)cv->next_scanline;
+    size_t bpv = (size_t)pl->rle_bpv;
+    int xlen = cv->xlen;
+    unsigned char *runs, *data;
+    size_t kept;
+
+    /* A scanline of L voxels encodes in at most L + 2 run bytes (only the
+     * leading transparent and trailing opaque runs may be empty, and a
+     * split run costs fewer bytes than voxels), so reserving up front
+     * keeps the loop free of checks. */
+    if (!reserve(vpc, &z->runs, &cv->runs_cap, z->num_runs + (size_t)xlen + 2,
+                 1, "RLE runs") ||
+        !reserve(vpc, &z->data, &cv->data_cap, z->num_voxels + (size_t)xlen,
+                 bpv, "RLE data"))
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+
+    z->scan_run[s] = z->num_runs;
+    z->scan_data[s] = z->num_voxels;
+    runs = z->runs + z->num_runs;
+    data = z->data + z->num_voxels * bpv;
+    /* The common classifiers (one or two one-byte parameters, 4-byte
+     * records) get their own loops; the rest share the general one. */
+    switch (pl->bytes1 ? pl->nparams : 0) {
+    case 1:
+        kept = pl->rec4 ?
+            encode_scanline(pl, vox, xstride, xlen, &runs, data, 1, 1, 1) :
+            encode_scanline(pl, vox, xstride, xlen, &runs, data, 1, 1, 0);
+        break;
+    case 2:
+        kept = pl->rec4 ?
+            encode_scanline(pl, vox, xstride, xlen, &runs, data, 2, 1, 1) :
+            encode_scanline(pl, vox, xstride, xlen, &runs, data, 2, 1, 0);
+        break;
+    default:
+        kept = encode_scanline(pl, vox, xstride, xlen, &runs, data, 0, 0, 0);
+        break;
+    }
+    z->num_runs = (size_t)(runs - z->runs);
+    z->num_voxels += kept;
+    cv->next_scanline++;
+    return VP_OK;
+}
+
+/* Records the totals and gives back the unused growth room. */
+static void build_finish(vpContext *vpc, vpClassified *cv)
+{
+    vpRLE *z = cv->axis[VP_Z_AXIS];
+    size_t scans = scanline_count(cv);
+    size_t data_bytes = z->num_voxels * (size_t)cv->rle_bpv;
+    unsigned char *p;
+
+    z->scan_run[scans] = z->num_runs;
+    z->scan_data[scans] = z->num_voxels;
+    /* A failed shrink only wastes memory, so it is not an error. */
+    p = vp_realloc(vpc, z->runs, z->num_runs, "RLE runs");
+    if (p != NULL) {
+        z->runs = p;
+        cv->runs_cap = z->num_runs;
+    }
+    if (data_bytes != 0) {
+        p = vp_realloc(vpc, z->data, data_bytes, "RLE data");
+        if (p != NULL) {
+            z->data = p;
+            cv->data_cap = z->num_voxels;
+        }
+    }
+}
+
+/* Progress as whole percents, so the callback runs at most ~100 times. */
+static void report_progress(vpContext *vpc, size_t done, size_t total)
+{
+    if (total != 0 && (done * 100 / total != (done - 1) * 100 / total ||
+                       done == total))
+        vp_status(vpc, (double)done / (double)total);
+}
+
+static void install(vpContext *vpc, vpClassified *cv)
+{
+    vp_destroy_classified(vpc);
+    vpc->cv = cv;
+}
+
+vpResult vpClassifyVolume(vpContext *vpc)
+{
+    vpResult r;
+    Plan pl;
+    vpClassified *cv;
+    const unsigned char *raw;
+
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    if ((r = vp_check_raw_volume(vpc)) != VP_OK ||
+        (r = vp_check_classifier(vpc)) != VP_OK)
+        return r;
+    plan_init(vpc, vpc->min_opacity, &pl);
+    cv = build_begin(vpc, &pl);
+    if (cv == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    raw = vpc->raw_voxels;
+    for (int z = 0; z < vpc->zlen; z++) {
+        for (int y = 0; y < vpc->ylen; y++) {
+            const unsigned char *scan = raw +
+                (ptrdiff_t)z * vpc->zstride + (ptrdiff_t)y * vpc->ystride;
+            if ((r = build_scanline(vpc, cv, &pl, scan, vpc->xstride)) !=
+                VP_OK) {
+                cv_free(vpc, cv);
+                return r;
+            }
+        }
+        report_progress(vpc, (size_t)z + 1, (size_t)vpc->zlen);
+    }
+    build_finish(vpc, cv);
+    install(vpc, cv);
+    return VP_OK;
+}
+
+vpResult vpClassifyScalars(vpContext *vpc, unsigned char *scalar_data,
+                           int length, int scalar_field, int gradient_field,
+                           int normal_field)
+{
+    int xlen, ylen, zlen;
+    size_t slice, nscans, s = 0;
+    unsigned char *scan;
+    vpClassified *cv = NULL;
+    vpResult r = VP_OK;
+    Plan pl;
+
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    xlen = vpc->xlen;
+    ylen = vpc->ylen;
+    zlen = vpc->zlen;
+    if (xlen <= 0 || ylen <= 0 || zlen <= 0 || vpc->raw_bytes_per_voxel <= 0)
+        return vp_error(vpc, VPERROR_BAD_VOLUME);
+    slice = (size_t)xlen * (size_t)ylen;
+    if (length < 0 || (size_t)length != slice * (size_t)zlen ||
+        scalar_data == NULL)
+        return vp_error(vpc, VPERROR_BAD_SIZE);
+    nscans = (size_t)ylen * (size_t)zlen;
+    /* Zeroed so fields vpScanlineNormals skips hold 0, not garbage. */
+    scan = vp_calloc(vpc, (size_t)vpc->raw_bytes_per_voxel * (size_t)xlen,
+                     "scalar scanline");
+    if (scan == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    for (int z = 0; z < zlen && r == VP_OK; z++) {
+        for (int y = 0; y < ylen; y++) {
+            unsigned char *sd = scalar_data + (size_t)z * slice +
+                                (size_t)y * (size_t)xlen;
+            r = vpScanlineNormals(vpc, xlen, sd,
+                                  y > 0 ? sd - xlen : NULL,
+                                  y < ylen - 1 ? sd + xlen : NULL,
+                                  z > 0 ? sd - slice : NULL,
+                                  z < zlen - 1 ? sd + slice : NULL,
+                                  scan, scalar_field, gradient_field,
+                                  normal_field);
+            if (r != VP_OK)
+                break;
+            /* Checked after the first scanline's normals, the order in
+             * which VolPack 1.0 reports the two kinds of error. */
+            if (cv == NULL) {
+                if ((r = vp_check_classifier(vpc)) != VP_OK)
+                    break;
+                plan_init(vpc, vpc->min_opacity, &pl);
+                if ((cv = build_begin(vpc, &pl)) == NULL) {
+                    r = vp_error(vpc, VPERROR_NO_MEMORY);
+                    break;
+                }
+            }
+            r = build_scanline(vpc, cv, &pl, scan, vpc->raw_bytes_per_voxel);
+            if (r != VP_OK)
+                break;
+            report_progress(vpc, ++s, nscans);
+        }
+    }
+    vp_free(vpc, scan);
+    if (r != VP_OK) {
+        cv_free(vpc, cv);
+        return r;
+    }
+    build_finish(vpc, cv);
+    install(vpc, cv);
+    return VP_OK;
+}
+
+vpResult vpClassifyScanline(vpContext *vpc, void *voxels)
+{
+    vpClassified *cv;
+    vpResult r;
+    Plan pl;
+    size_t nscans;
+
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    if (voxels == NULL)
+        return vp_error(vpc, VPERROR_BAD_VALUE);
+    cv = vpc->cv;
+    if (cv != NULL && cv->next_scanline > 0 &&
+        (size_t)cv->next_scanline < scanline_count(cv)) {
+        /* Continuing: the volume's own threshold, the context's tables. */
+        plan_init(vpc, cv->min_opacity, &pl);
+        if ((r = build_scanline(vpc, cv, &pl, voxels,
+                                vpc->raw_bytes_per_voxel)) != VP_OK)
+            return r;
+    } else {
+        /* The first scanline of a new volume; a finished one is replaced
+         * only once this scanline is in. */
+        if ((r = vp_check_classifier(vpc)) != VP_OK)
+            return r;
+        if (vpc->xlen <= 0 || vpc->ylen <= 0 || vpc->zlen <= 0)
+            return vp_error(vpc, VPERROR_BAD_VOLUME);
+        plan_init(vpc, vpc->min_opacity, &pl);
+        if ((cv = build_begin(vpc, &pl)) == NULL)
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        if ((r = build_scanline(vpc, cv, &pl, voxels,
+                                vpc->raw_bytes_per_voxel)) != VP_OK) {
+            cv_free(vpc, cv);
+            return r;
+        }
+        install(vpc, cv);
+    }
+    nscans = scanline_count(cv);
+    report_progress(vpc, (size_t)cv->next_scanline, nscans);
+    if ((size_t)cv->next_scanline == nscans)
+        build_finish(vpc, cv);
+    return VP_OK;
+}

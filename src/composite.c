@@ -1,0 +1,562 @@
+/*
+ * composite.c: the compositing kernels, generated from composite_body.h
+ * by the preprocessor, and the table that picks one for a render.
+ */
+#include <limits.h>
+#include <math.h>
+#include <string.h>
+#include "vp_internal.h"
+
+/* Advances a run cursor by m voxel positions: whole runs at a time, the
+ * data pointer by the non-transparent voxels passed.  Returns the new run
+ * pointer; *left may end at 0 (the caller normalizes). */
+static inline const unsigned char *vp_skip_runs(const unsigned char *r,
+                                                const unsigned char **data,
+                                                int *left, int *nz, int m,
+                                                int bpv)
+{
+    int l = *left, z = *nz;
+    size_t nvox = 0;
+    while (m > l) {
+        m -= l;
+        nvox += (size_t)(l & -z);
+        l = *r++;
+        z ^= 1;
+    }
+    nvox += (size_t)(m & -z);
+    *left = l - m;
+    *nz = z;
+    *data += nvox * (size_t)bpv;
+    return r;
+}
+
+/* ---- the mono kernels: one directly composited image ---- */
+
+#define PIXEL_OPAQUE(p) (lnk[p] != 0)
+
+/* Length of the run of opaque pixels starting at p, following and then
+ * compressing the links so that later scanlines jump in one step. */
+#define OPAQUE_RUN(p) opaque_run(lnk, (p), lnk_end)
+
+static inline int opaque_run(uint32_t *lnk, int p, int end)
+{
+    uint32_t s = lnk[p];
+    while (p + (int)s < end && lnk[p + s] != 0)
+        s += lnk[p + s];
+    lnk[p] = s;
+    return (int)s;
+}
+
+/* Resample the four voxels around pixel p (aa_, cc_) and composite it
+ * "over" the pixel.  Shared by every kernel, so that the directly
+ * composited image has the same arithmetic in mono and stereo. */
+#define RESAMPLE()                                                         \
+    float aa_ = wTL * pta + wTR * cta + wBL * pba + wBR * cba;              \
+    float cc_[KCH];                                                        \
+    int c_;                                                                \
+    for (c_ = 0; c_ < KCH; c_++)                                           \
+        cc_[c_] = wTL * ptc[c_] + wTR * ctc[c_] + wBL * pbc[c_] +           \
+                  wBR * cbc[c_]
+
+#define COMPOSITE_DIRECT(p, on_opaque)                                     \
+    do {                                                                   \
+        float *px_ = row + (size_t)(p) * PS;                               \
+        float t_ = 1.0f - px_[KCH];                                        \
+        for (c_ = 0; c_ < KCH; c_++)                                       \
+            px_[c_] += cc_[c_] * t_;                                       \
+        px_[KCH] += aa_ * t_;                                              \
+        ncomp++;                                                           \
+        if (px_[KCH] >= maxop) {                                           \
+            lnk[p] = 1;                                                    \
+            on_opaque;                                                     \
+        }                                                                  \
+    } while (0)
+
+#define SAMPLE_AND_COMPOSITE(p)                                            \
+    do {                                                                   \
+        RESAMPLE();                                                        \
+        if (aa_ > minop && lnk[p] == 0)                                    \
+            COMPOSITE_DIRECT(p, (void)0);                                  \
+    } while (0)
+
+#define KNAME comp_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 0
+#include "composite_body.h"
+
+#define KNAME comp_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 0
+#include "composite_body.h"
+
+#define KNAME comp_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 0
+#include "composite_body.h"
+
+#define KNAME comp_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 0
+#include "composite_body.h"
+
+#define KNAME comp_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 0
+#include "composite_body.h"
+
+#define KNAME comp_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 0
+#include "composite_body.h"
+
+#undef PIXEL_OPAQUE
+#undef OPAQUE_RUN
+#undef SAMPLE_AND_COMPOSITE
+
+typedef void (*vpKernel)(vpKArgs *);
+
+/* [shading: 1 material, several, callback][gray, rgb] */
+static const vpKernel mono_kernels[3][2] = {
+    { comp_g1, comp_c1 },
+    { comp_gn, comp_cn },
+    { comp_gp, comp_cp },
+};
+
+int vp_kernel_shading(const vpContext *vpc)
+{
+    if (vpc->shading_mode == VP_SHADE_CALLBACK)
+        return 2;
+    return vpc->num_materials > 1 ? 1 : 0;
+}
+
+void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                   vpIntImage *ib, vpKArgs *ka)
+{
+    memset(ka, 0, sizeof(*ka));
+    ka->vpc = vpc;
+    ka->v = v;
+    ka->rle = rle;
+    ka->ib = ib;
+    ka->direct = 1;
+    ka->bpv = vpc->cv->rle_bpv;
+    ka->opc = v->opac_correct;
+    ka->color_table = vpc->shade_color_table;
+    ka->weight_table = vpc->shade_weight_table;
+    ka->color_off = vpc->field_offset[vpc->color_field];
+    ka->weight_off = vpc->num_materials > 1
+                         ? vpc->field_offset[vpc->weight_field] : 0;
+    ka->nm = vpc->num_materials;
+    ka->min_opacity = (float)vpc->min_opacity;
+    ka->max_opacity = vpc->max_opacity;
+    ka->dc = vpc->dc_enable;
+    if (vpc->dc_enable) {
+        /* Along a ray depth changes by the same step every slice, so the
+         * fog factor relative to the first slice is exp(density*delta*n);
+         * the first slice's factor is applied per pixel afterwards. */
+        double delta = v->depth_dk - v->depth_di * v->shear_i -
+                       v->depth_dj * v->shear_j;
+        if (!v->k_ascending)
+            delta = -delta;
+        ka->dc_step = vpc->dc_density * delta;
+        ka->dc_scale = 1.0;
+    }
+}
+
+vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                      vpIntImage *ib)
+{
+    vpKArgs ka;
+    vp_kargs_init(vpc, v, rle, ib, &ka);
+    mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3](&ka);
+    vpc->stereo_left_composites = ka.composites;
+    return VP_OK;
+}
+
+/* ---------------------------------------------------------------------
+ * Stereo re-projection (He and Kaufman).  Every voxel of a slice moves by
+ * the same offset from the rendered eye to a target eye, so a rendered
+ * pixel's samples land on one target pixel until the offset's integer
+ * part changes.  Nearest re-projection accumulates those samples in a
+ * per-pixel segment (front to back "over", no division anywhere) and
+ * composites the segment onto the target pixel when the offset changes.
+ * Linear re-projection composites every sample, interpolated between two
+ * neighbouring rendered pixels, straight into the target.
+ * ------------------------------------------------------------------- */
+
+/* a' = 1-(1-a)^r and a'/a, tabulated over a in [0,1]; the ratio tends to r
+ * as a tends to 0, so no division by a small a is needed at run time. */
+static void corr_tables(vpEyeTarget *t, double r)
+{
+    int i;
+    for (i = 0; i <= VP_CORR_N + 1; i++) {
+        double a = (double)i / VP_CORR_N;
+        double ap;
+        if (a > 1.0) a = 1.0;
+        ap = a >= 1.0 ? 1.0 : -expm1(r * log1p(-a));
+        t->corr_a[i] = (float)ap;
+        t->corr_r[i] = (float)(a > 1e-9 ? ap / a : r);
+    }
+}
+
+static inline void correct(const vpEyeTarget *t, float *a, float *c, int ch)
+{
+    float x = *a * VP_CORR_N;
+    int i = (int)x, k;
+    float f, r;
+    if (i < 0) i = 0;
+    if (i > VP_CORR_N) i = VP_CORR_N;
+    f = x - i;
+    *a = t->corr_a[i] + f * (t->corr_a[i + 1] - t->corr_a[i]);
+    r = t->corr_r[i] + f * (t->corr_r[i + 1] - t->corr_r[i]);
+    for (k = 0; k < ch; k++)
+        c[k] *= r;
+}
+
+static void stereo_both_all(vpStereoTargets *st)
+{
+    size_t n = (size_t)st->width * st->height, i;
+    int e;
+    for (i = 0; i < n; i++) {
+        int all = st->direct ? st->rlnk[i] != 0 : 1;
+        for (e = 0; e < st->count && all; e++)
+            all = st->t[e].done[i];
+        st->both[i] = (uint8_t)all;
+    }
+}
+
+static inline void stereo_both_one(vpStereoTargets *st, size_t i)
+{
+    int all = st->direct ? st->rlnk[i] != 0 : 1, e;
+    for (e = 0; e < st->count && all; e++)
+        all = st->t[e].done[i];
+    st->both[i] = (uint8_t)all;
+}
+
+/* Composite every pending segment of target t onto its pixel. */
+static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
+{
+    const int CH = st->channels, SS = CH + 2, PS = CH + 1;
+    const int TW = t->ib->width, TH = t->ib->height;
+    int P, Q, c;
+    for (Q = 0; Q < st->height; Q++) {
+        const int tq = Q + t->nv;
+        float *sg = t->seg + (size_t)Q * st->width * SS;
+        if (tq < 0 || tq >= TH)
+            continue;
+        for (P = 0; P < st->width; P++, sg += SS) {
+            const int tp = P + t->nu;
+            float a, col[3], *px, tt;
+            size_t ti;
+            if (!(sg[CH] > 0.0f) || tp < 0 || tp >= TW)
+                continue;
+            ti = (size_t)tq * TW + tp;
+            if (t->ib->lnk[ti] != 0)
+                continue;
+            a = sg[CH];
+            for (c = 0; c < CH; c++)
+                col[c] = sg[c];
+            if (t->correct)
+                correct(t, &a, col, CH);
+            px = t->ib->pix + ti * PS;
+            tt = 1.0f - px[CH];
+            for (c = 0; c < CH; c++)
+                px[c] += col[c] * tt;
+            px[CH] += a * tt;
+            t->composites++;
+            if (px[CH] >= st->max_opacity)
+                t->ib->lnk[ti] = 1;
+        }
+    }
+}
+
+/* Start new segments at offset (nu,nv): empty, remembering the target
+ * pixel's opacity so a segment stops once the pixel would be opaque. */
+static void stereo_reset(vpStereoTargets *st, vpEyeTarget *t)
+{
+    const int CH = st->channels, SS = CH + 2, PS = CH + 1;
+    const int TW = t->ib->width, TH = t->ib->height;
+    int P, Q, c;
+    for (Q = 0; Q < st->height; Q++) {
+        const int tq = Q + t->nv;
+        float *sg = t->seg + (size_t)Q * st->width * SS;
+        uint8_t *dn = t->done + (size_t)Q * st->width;
+        for (P = 0; P < st->width; P++, sg += SS) {
+            const int tp = P + t->nu;
+            for (c = 0; c <= CH; c++)
+                sg[c] = 0.0f;
+            if (tq < 0 || tq >= TH || tp < 0 || tp >= TW) {
+                sg[CH + 1] = 1.0f;
+                dn[P] = 1;      /* samples here reach no target pixel */
+            } else {
+                size_t ti = (size_t)tq * TW + tp;
+                sg[CH + 1] = t->ib->pix[ti * PS + CH];
+                dn[P] = t->ib->lnk[ti] != 0;
+            }
+        }
+    }
+}
+
+static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
+                            double slu, double slv)
+{
+    int e, changed = 0;
+    const int kk = ka->v->k_ascending ? k : ka->v->kcount - 1 - k;
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        const double tu = t->v.shear_i * k + t->v.trans_i;
+        const double tv = t->v.shear_j * k + t->v.trans_j;
+        const double ou = tu - slu, ov = tv - slv;
+        int nu, nv;
+        if (st->linear) {
+            /* the target's pixel su_T + i uses the same voxel pair as the
+             * rendered pixel su_R + i, with its own weights */
+            const int tsu = (int)ceil(tu) - 1, tsv = (int)ceil(tv) - 1;
+            const float fu = (float)(tu - tsu), fv = (float)(tv - tsv);
+            t->dsu = tsu - ((int)ceil(slu) - 1);
+            t->dsv = tsv - ((int)ceil(slv) - 1);
+            t->wTL = fu * fv;
+            t->wBL = fu * (1.0f - fv);
+            t->wTR = (1.0f - fu) * fv;
+            t->wBR = (1.0f - fu) * (1.0f - fv);
+            t->sdc = ka->dc ? (float)(ka->dc_scale * exp(t->dc_step * kk))
+                            : 1.0f;
+            continue;
+        }
+        nu = (int)floor(ou + 0.5);
+        nv = (int)floor(ov + 0.5);
+        if (!t->started || nu != t->nu || nv != t->nv) {
+            if (t->started)
+                stereo_flush(st, t);
+            t->nu = nu;
+            t->nv = nv;
+            t->started = 1;
+            stereo_reset(st, t);
+            changed = 1;
+        }
+    }
+    if (changed)
+        stereo_both_all(st);
+}
+
+static void vp_stereo_row(vpStereoTargets *st, int row, int su)
+{
+    int e;
+    st->row_both = st->both + (size_t)row * st->width + su;
+    if (!st->linear)
+        return;
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        int tq = row + t->dsv;
+        if (tq < 0 || tq >= t->ib->height) {
+            t->trow = NULL;
+            t->tlnk = NULL;
+        } else {
+            t->trow = t->ib->pix + (size_t)tq * t->ib->width *
+                                       (st->channels + 1);
+            t->tlnk = t->ib->lnk + (size_t)tq * t->ib->width;
+        }
+        t->qoff = su + t->dsu;
+    }
+}
+
+static void vp_stereo_row_end(vpStereoTargets *st)
+{
+    (void)st;
+}
+
+/* Linear: a target pixel can take no more samples (or lies outside). */
+static inline int lin_opaque(const vpStereoTargets *st, int p)
+{
+    int e;
+    for (e = 0; e < st->count; e++) {
+        const vpEyeTarget *t = &st->t[e];
+        const int q = p + t->qoff;
+        if (t->trow != NULL && q >= 0 && q < t->ib->width &&
+            t->tlnk[q] == 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Linear: reload the four voxels with each target eye's own opacity
+ * correction and depth cue, resample them with its own weights and
+ * composite onto the target pixel: the target eye's own arithmetic. */
+#define LIN_VOXEL(rec, a, c, t)                                            \
+    do {                                                                   \
+        if ((rec) != NULL) { LOADX(rec, a, c, (t)->v.opac_correct, (t)->sdc); } \
+        else { int z_; (a) = 0.0f; for (z_ = 0; z_ < KCH; z_++) (c)[z_] = 0.0f; } \
+    } while (0)
+
+#define LIN_DELIVER(p)                                                     \
+    do {                                                                   \
+        int e_;                                                            \
+        for (e_ = 0; e_ < st->count; e_++) {                               \
+            vpEyeTarget *tg_ = &st->t[e_];                                  \
+            const int q_ = (p) + tg_->qoff;                                 \
+            float a_, col_[KCH], *px_, tt_;                                \
+            float xa[4], xc[4][KCH];                                       \
+            int k_;                                                        \
+            if (tg_->trow == NULL || q_ < 0 || q_ >= tg_->ib->width ||       \
+                tg_->tlnk[q_] != 0)                                         \
+                continue;                                                  \
+            LIN_VOXEL(prt, xa[0], xc[0], tg_);                              \
+            LIN_VOXEL(crt, xa[1], xc[1], tg_);                              \
+            LIN_VOXEL(prb, xa[2], xc[2], tg_);                              \
+            LIN_VOXEL(crb, xa[3], xc[3], tg_);                              \
+            a_ = tg_->wTL * xa[0] + tg_->wTR * xa[1] + tg_->wBL * xa[2] +     \
+                 tg_->wBR * xa[3];                                          \
+            if (!(a_ > minop))                                             \
+                continue;                                                  \
+            for (k_ = 0; k_ < KCH; k_++)                                   \
+                col_[k_] = tg_->wTL * xc[0][k_] + tg_->wTR * xc[1][k_] +      \
+                           tg_->wBL * xc[2][k_] + tg_->wBR * xc[3][k_];       \
+            px_ = tg_->trow + (size_t)q_ * PS;                              \
+            tt_ = 1.0f - px_[KCH];                                         \
+            for (k_ = 0; k_ < KCH; k_++)                                   \
+                px_[k_] += col_[k_] * tt_;                                 \
+            px_[KCH] += a_ * tt_;                                          \
+            tg_->composites++;                                              \
+            if (px_[KCH] >= maxop)                                         \
+                tg_->tlnk[q_] = 1;                                          \
+        }                                                                  \
+    } while (0)
+
+/* Nearest: add one sample to each target's segment at rendered pixel i. */
+static inline void seg_deliver(vpStereoTargets *st, size_t i, float a,
+                               const float *c)
+{
+    const int CH = st->channels, SS = CH + 2;
+    int e, k;
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        float *sg, tt;
+        if (t->done[i])
+            continue;
+        sg = t->seg + i * SS;
+        tt = 1.0f - sg[CH];
+        for (k = 0; k < CH; k++)
+            sg[k] += c[k] * tt;
+        sg[CH] += a * tt;
+        if (sg[CH + 1] + sg[CH] * (1.0f - sg[CH + 1]) >= st->max_opacity) {
+            t->done[i] = 1;
+            stereo_both_one(st, i);
+        }
+    }
+}
+
+static inline int run_of(const vpStereoTargets *st, const uint32_t *lnk,
+                         int p, int end, int direct)
+{
+    int s = 1;
+    if (st->linear) {
+        while (p + s < end && (!direct || lnk[p + s] != 0) &&
+               lin_opaque(st, p + s))
+            s++;
+    } else {
+        while (p + s < end && st->row_both[p + s] != 0)
+            s++;
+    }
+    return s;
+}
+
+#define PIXEL_OPAQUE(p)                                                    \
+    (st->linear ? ((!direct || lnk[p] != 0) && lin_opaque(st, p))          \
+                : st->row_both[p] != 0)
+#define OPAQUE_RUN(p) run_of(st, lnk, (p), lnk_end, direct)
+#define SAMPLE_AND_COMPOSITE(p)                                            \
+    do {                                                                   \
+        RESAMPLE();                                                        \
+        if (direct && aa_ > minop && lnk[p] == 0)                          \
+            COMPOSITE_DIRECT(p, if (!st->linear) stereo_both_one(st,       \
+                (size_t)(sv + j) * PW + su + (p)));                        \
+        if (st->linear)                                                    \
+            LIN_DELIVER(p);                                                \
+        else if (aa_ > minop)                                              \
+            seg_deliver(st, (size_t)(sv + j) * PW + su + (p), aa_, cc_);   \
+    } while (0)
+
+#define KNAME comps_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 1
+#include "composite_body.h"
+
+#define KNAME comps_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 1
+#include "composite_body.h"
+
+#define KNAME comps_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 1
+#include "composite_body.h"
+
+#define KNAME comps_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 1
+#include "composite_body.h"
+
+#define KNAME comps_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 1
+#include "composite_body.h"
+
+#define KNAME comps_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 1
+#include "composite_body.h"
+
+static const vpKernel stereo_kernels[3][2] = {
+    { comps_g1, comps_c1 },
+    { comps_gn, comps_cn },
+    { comps_gp, comps_cp },
+};
+
+vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
+{
+    vpStereoTargets *st = ka->st;
+    const double Lr = sqrt(1.0 + ka->v->shear_i * ka->v->shear_i +
+                           ka->v->shear_j * ka->v->shear_j);
+    int e;
+
+    st->channels = vpc->color_channels;
+    st->width = ka->ib->width;
+    st->height = ka->ib->height;
+    st->rlnk = ka->ib->lnk;
+    st->direct = ka->direct;
+    st->max_opacity = vpc->max_opacity;
+    st->min_opacity = (float)vpc->min_opacity;
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        double Lt = sqrt(1.0 + t->v.shear_i * t->v.shear_i +
+                         t->v.shear_j * t->v.shear_j);
+        t->started = 0;
+        t->composites = 0;
+        {
+            double delta = t->v.depth_dk - t->v.depth_di * t->v.shear_i -
+                           t->v.depth_dj * t->v.shear_j;
+            t->dc_step = vpc->dc_density * (t->v.k_ascending ? delta : -delta);
+        }
+        /* each eye gets its own opacity correction where the shears differ */
+        t->correct = (Lt != Lr);
+        if (t->correct)
+            corr_tables(t, Lt / Lr);
+    }
+    stereo_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3](ka);
+    if (!st->linear)
+        for (e = 0; e < st->count; e++)
+            if (st->t[e].started)
+                stereo_flush(st, &st->t[e]);
+    return VP_OK;
+}

@@ -1,0 +1,242 @@
+/*
+ * composite_body.h: the one compositing body, included by composite.c once
+ * per specialisation.  Before including, define:
+ *   KNAME   name of the generated function
+ *   KCH     colour channels (1 or 3)
+ *   KSHADE  0: lookup, one material; 1: lookup, several materials;
+ *           2: shade callback
+ *   KSTEREO 0: one intermediate image; 1: also re-project onto the
+ *           stereo targets of ka->st (see vpStereoTargets in composite.c)
+ *
+ * The body walks the run-length slices front to back.  Each intermediate
+ * scanline of a slice mixes two voxel scanlines ("top" j-1 and "bottom"
+ * j) with the slice's four bilinear weights; stretches where both are
+ * transparent are skipped without touching pixels, and opaque pixels are
+ * skipped by their run links (early ray termination).  The arithmetic of
+ * the directly composited image is the same in every specialisation, so
+ * the rendered eye of a stereo pair is bit-identical to a mono render.
+ */
+
+/* LOAD(rec, a, c): opacity and premultiplied, depth-cued colour of one
+ * classified voxel record. */
+#undef LOAD
+#undef LOADX
+#if KSHADE == 0
+#define LOADX(rec, a, c, OPC, SDC)                                         \
+    do {                                                                   \
+        uint16_t n_;                                                       \
+        const float *t_;                                                   \
+        float w_;                                                          \
+        memcpy(&n_, (rec) + coff, 2);                                      \
+        t_ = ctab + (size_t)n_ * KCH;                                      \
+        (a) = (OPC)[(rec)[bpv1]];                                          \
+        w_ = (a) * (SDC);                                                    \
+        (c)[0] = t_[0] * w_;                                               \
+        if (KCH == 3) { (c)[KCH == 3 ? 1 : 0] = t_[KCH == 3 ? 1 : 0] * w_; \
+                        (c)[KCH == 3 ? 2 : 0] = t_[KCH == 3 ? 2 : 0] * w_; } \
+    } while (0)
+#elif KSHADE == 1
+#define LOADX(rec, a, c, OPC, SDC)                                         \
+    do {                                                                   \
+        uint16_t n_;                                                       \
+        const float *t_, *wt_;                                             \
+        float w_, s_[KCH];                                                 \
+        int m_, ch_;                                                       \
+        memcpy(&n_, (rec) + coff, 2);                                      \
+        t_ = ctab + (size_t)n_ * nm * KCH;                                 \
+        wt_ = wtab + (size_t)(rec)[woff] * nm;                             \
+        for (ch_ = 0; ch_ < KCH; ch_++) s_[ch_] = 0.0f;                    \
+        for (m_ = 0; m_ < nm; m_++)                                        \
+            for (ch_ = 0; ch_ < KCH; ch_++)                                \
+                s_[ch_] += t_[m_ * KCH + ch_] * wt_[m_];                   \
+        (a) = (OPC)[(rec)[bpv1]];                                          \
+        w_ = (a) * (SDC);                                                  \
+        for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
+    } while (0)
+#else
+#define LOADX(rec, a, c, OPC, SDC)                                         \
+    do {                                                                   \
+        float s_[3] = { 0.0f, 0.0f, 0.0f };                                \
+        float w_;                                                          \
+        int ch_;                                                           \
+        if (KCH == 1) ka->vpc->gray_shade_func((void *)(rec), &s_[0],      \
+                                               ka->vpc->client_data);      \
+        else ka->vpc->rgb_shade_func((void *)(rec), &s_[0], &s_[1],        \
+                                     &s_[2], ka->vpc->client_data);        \
+        (a) = (OPC)[(rec)[bpv1]];                                          \
+        w_ = (a) * (SDC);                                                  \
+        for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
+    } while (0)
+#endif
+#undef LOAD
+#define LOAD(rec, a, c) LOADX(rec, a, c, opc, sdc)
+
+static void KNAME(vpKArgs *ka)
+{
+    const vpView *v = ka->v;
+    const vpRLE *rle = ka->rle;
+    vpIntImage *ib = ka->ib;
+    const int bpv = ka->bpv, bpv1 = ka->bpv - 1;
+    const int coff = ka->color_off;
+#if KSHADE == 1
+    const int woff = ka->weight_off, nm = ka->nm;
+    const float *wtab = ka->weight_table;
+#endif
+#if KSHADE != 2
+    const float *ctab = ka->color_table;
+#endif
+    const float *opc = ka->opc;
+    const float minop = ka->min_opacity;
+    const double maxop = ka->max_opacity;
+    const int icount = v->icount, jcount = v->jcount, kcount = v->kcount;
+    const int W = ib->width, H = ib->height;
+    const int PS = KCH + 1;                 /* floats per pixel */
+    const int direct = ka->direct;          /* composite into ib? */
+    long long ncomp = 0;
+    float sdc = 1.0f;                       /* per-slice depth cue */
+    int kk;
+#if KSTEREO
+    vpStereoTargets *st = ka->st;
+    const int PW = W;           /* rendered image width, for both[] */
+    (void)PW;
+#endif
+    (void)coff;
+    (void)H;
+    (void)direct;
+
+    for (kk = 0; kk < kcount; kk++) {
+        const int k = v->k_ascending ? kk : kcount - 1 - kk;
+        const double slu = v->shear_i * k + v->trans_i;
+        const double slv = v->shear_j * k + v->trans_j;
+        int su = (int)ceil(slu) - 1, sv = (int)ceil(slv) - 1;
+        const float fu = (float)(slu - su), fv = (float)(slv - sv);
+        const float wTL = fu * fv, wBL = fu * (1.0f - fv);
+        const float wTR = (1.0f - fu) * fv, wBR = (1.0f - fu) * (1.0f - fv);
+        int j;
+
+        /* a rounding residue must not push a slice off the image */
+        if (su > W - 1 - icount) su = W - 1 - icount;
+        if (sv > H - 1 - jcount) sv = H - 1 - jcount;
+        if (su < 0) su = 0;
+        if (sv < 0) sv = 0;
+        if (ka->dc)
+            sdc = (float)(ka->dc_scale * exp(ka->dc_step * kk));
+#if KSTEREO
+        vp_stereo_slice(ka, st, k, slu, slv);
+#endif
+
+        for (j = 0; j <= jcount; j++) {
+            /* cursors over the top (j-1) and bottom (j) voxel scanlines */
+            const unsigned char *tr = NULL, *td = NULL, *br = NULL, *bd = NULL;
+            int tl = INT_MAX, tnz = 0, bl = INT_MAX, bnz = 0;
+            float *row = ib->pix + ((size_t)(sv + j) * W + su) * PS;
+            uint32_t *lnk = ib->lnk + (size_t)(sv + j) * W + su;
+            const int lnk_end = W - su;     /* pixels left in this row */
+            float pta = 0, ptc[KCH], pba = 0, pbc[KCH];
+            int have_prev = 0, p = 0, ch;
+            /* the records behind the four voxels (stereo re-sampling) */
+            const unsigned char *prt = NULL, *prb = NULL;
+            const unsigned char *crt = NULL, *crb = NULL;
+#if KSTEREO
+            vp_stereo_row(st, sv + j, su);
+#endif
+            for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0.0f;
+            if (j > 0) {
+                size_t s = (size_t)k * jcount + (j - 1);
+                tr = rle->runs + rle->scan_run[s];
+                td = rle->data + rle->scan_data[s] * bpv;
+                tl = *tr++;
+            }
+            if (j < jcount) {
+                size_t s = (size_t)k * jcount + j;
+                br = rle->runs + rle->scan_run[s];
+                bd = rle->data + rle->scan_data[s] * bpv;
+                bl = *br++;
+            }
+
+            while (p < icount) {
+                int n, q;
+                while (tl == 0) { tnz ^= 1; tl = *tr++; }
+                while (bl == 0) { bnz ^= 1; bl = *br++; }
+                n = tl < bl ? tl : bl;
+                if (n > icount - p) n = icount - p;
+
+                if (!tnz && !bnz) {
+                    /* both transparent: only pixel p still sees voxel p-1 */
+                    if (have_prev) {
+                        float cta = 0, ctc[KCH], cba = 0, cbc[KCH];
+                        for (ch = 0; ch < KCH; ch++) ctc[ch] = cbc[ch] = 0;
+                        crt = crb = NULL;
+                        SAMPLE_AND_COMPOSITE(p);
+                        have_prev = 0;
+                        prt = prb = NULL;
+                        for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0;
+                        pta = pba = 0;
+                    }
+                    tl -= n; bl -= n; p += n;
+                    continue;
+                }
+
+                for (q = 0; q < n; q++) {
+                    float cta = 0, ctc[KCH], cba = 0, cbc[KCH];
+                    if (PIXEL_OPAQUE(p)) {
+                        /* jump over the opaque pixels, keeping both
+                         * cursors in step, and reload voxel p-1 */
+                        int s = OPAQUE_RUN(p);
+                        if (p + s > icount) { p = icount + 1; break; }
+                        /* voxels p .. p+s-2 are not needed */
+                        {
+                            /* we are inside a chunk: consume q first */
+                            tl -= q; bl -= q;
+                            tr = vp_skip_runs(tr, &td, &tl, &tnz, s - 1, bpv);
+                            br = vp_skip_runs(br, &bd, &bl, &bnz, s - 1, bpv);
+                            p += s - 1;
+                            while (tl == 0) { tnz ^= 1; tl = *tr++; }
+                            while (bl == 0) { bnz ^= 1; bl = *br++; }
+                            prt = tnz ? td : NULL;
+                            prb = bnz ? bd : NULL;
+                            if (tnz) { LOAD(td, pta, ptc); td += bpv; }
+                            else { pta = 0; for (ch = 0; ch < KCH; ch++) ptc[ch] = 0; }
+                            if (bnz) { LOAD(bd, pba, pbc); bd += bpv; }
+                            else { pba = 0; for (ch = 0; ch < KCH; ch++) pbc[ch] = 0; }
+                            tl--; bl--; p++;
+                            have_prev = 1;
+                        }
+                        q = -1;             /* chunk consumed: restart */
+                        break;
+                    }
+                    crt = tnz ? td : NULL;
+                    crb = bnz ? bd : NULL;
+                    if (tnz) { LOAD(td, cta, ctc); td += bpv; }
+                    else { for (ch = 0; ch < KCH; ch++) ctc[ch] = 0; }
+                    if (bnz) { LOAD(bd, cba, cbc); bd += bpv; }
+                    else { for (ch = 0; ch < KCH; ch++) cbc[ch] = 0; }
+                    SAMPLE_AND_COMPOSITE(p);
+                    pta = cta; pba = cba;
+                    prt = crt; prb = crb;
+                    for (ch = 0; ch < KCH; ch++) { ptc[ch] = ctc[ch]; pbc[ch] = cbc[ch]; }
+                    have_prev = 1;
+                    p++;
+                }
+                if (q == n) { tl -= n; bl -= n; }
+            }
+            if (p == icount && have_prev) {
+                float cta = 0, ctc[KCH], cba = 0, cbc[KCH];
+                for (ch = 0; ch < KCH; ch++) ctc[ch] = cbc[ch] = 0;
+                crt = crb = NULL;
+                SAMPLE_AND_COMPOSITE(p);
+            }
+            (void)prt; (void)prb; (void)crt; (void)crb;
+#if KSTEREO
+            vp_stereo_row_end(st);
+#endif
+            (void)lnk_end;
+        }
+    }
+    ka->composites += ncomp;
+}
+
+#undef KNAME
+#undef KCH
+#undef KSHADE
+#undef KSTEREO

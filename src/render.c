@@ -1,0 +1,204 @@
+/*
+ * render.c: vpRenderClassifiedVolume and the stages it runs: intermediate
+ * image, compositing, depth cueing, warp.
+ */
+#include <math.h>
+#include <string.h>
+#include "vp_internal.h"
+
+void vp_ibuf_free(vpContext *vpc, vpIntImage *ib)
+{
+    vp_free(vpc, ib->pix);
+    vp_free(vpc, ib->lnk);
+    memset(ib, 0, sizeof(*ib));
+}
+
+vpResult vp_ibuf_reserve(vpContext *vpc, vpIntImage *ib, int w, int h,
+                         int channels)
+{
+    int aw = w > vpc->int_width_hint ? w : vpc->int_width_hint;
+    int ah = h > vpc->int_height_hint ? h : vpc->int_height_hint;
+    size_t need = (size_t)aw * (size_t)ah;
+
+    /* Only ever enlarged, and rebuilt when the channel count changes. */
+    if (need > ib->cap || channels != ib->channels) {
+        float *pix = vp_alloc(vpc, need * (channels + 1) * sizeof(float),
+                              "intermediate image");
+        uint32_t *lnk = vp_alloc(vpc, need * sizeof(uint32_t),
+                                 "intermediate links");
+        if (pix == NULL || lnk == NULL) {
+            vp_free(vpc, pix);
+            vp_free(vpc, lnk);
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        }
+        vp_ibuf_free(vpc, ib);
+        ib->pix = pix;
+        ib->lnk = lnk;
+        ib->cap = need;
+    }
+    ib->width = w;
+    ib->height = h;
+    ib->channels = channels;
+    return VP_OK;
+}
+
+void vp_clear_ibuf(vpIntImage *ib)
+{
+    size_t n = (size_t)ib->width * ib->height;
+    memset(ib->pix, 0, n * (ib->channels + 1) * sizeof(float));
+    memset(ib->lnk, 0, n * sizeof(uint32_t));
+}
+
+/* dc[c] = front * exp(-density * (1 - c*q)): transmission at depth c*q. */
+vpResult vp_depth_cue_table(vpContext *vpc, int needed)
+{
+    int c;
+    float *t;
+    if (needed <= vpc->dc_table_len && vpc->dc_table != NULL)
+        return VP_OK;
+    t = vp_alloc(vpc, (size_t)needed * sizeof(float), "depth cue table");
+    if (t == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    for (c = 0; c < needed; c++)
+        t[c] = (float)(vpc->dc_front_factor *
+                       exp(-vpc->dc_density *
+                           (1.0 - c * vpc->dc_quantization)));
+    vp_free(vpc, vpc->dc_table);
+    vpc->dc_table = t;
+    vpc->dc_table_len = needed;
+    return VP_OK;
+}
+
+/* Each pixel gets the fog factor of the depth where its ray enters the
+ * first slice; compositing already applied the change from there on. */
+void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
+{
+    const int k0 = v->k_ascending ? 0 : v->kcount - 1;
+    const double slu = v->shear_i * k0 + v->trans_i;
+    const double slv = v->shear_j * k0 + v->trans_j;
+    const double base = v->depth_000 + v->depth_dk * k0 -
+                        v->depth_di * slu - v->depth_dj * slv;
+    const double q = vpc->dc_quantization;
+    const int PS = ib->channels + 1, CH = ib->channels;
+    double dmax = base, corner;
+    int P, Q, ch, len;
+    long long t0 = vp_now_us();
+
+    /* depth is affine in (P,Q): its maximum is at a corner */
+    corner = base + v->depth_di * (ib->width - 1);
+    if (corner > dmax) dmax = corner;
+    corner = base + v->depth_dj * (ib->height - 1);
+    if (corner > dmax) dmax = corner;
+    corner = base + v->depth_di * (ib->width - 1) +
+             v->depth_dj * (ib->height - 1);
+    if (corner > dmax) dmax = corner;
+    len = dmax / q + 2 > 1e7 ? 10000000 : (int)(dmax / q) + 2;
+    if (len < 2) len = 2;
+    if (vp_depth_cue_table(vpc, len) != VP_OK)
+        return;
+
+    for (Q = 0; Q < ib->height; Q++) {
+        float *px = ib->pix + (size_t)Q * ib->width * PS;
+        double d = base + v->depth_dj * Q;
+        for (P = 0; P < ib->width; P++, px += PS, d += v->depth_di) {
+            int idx;
+            float f;
+            if (px[CH] <= 0.0f)
+                continue;
+            idx = d > 0.0 ? (int)(d / q) : 0;
+            if (idx >= vpc->dc_table_len) idx = vpc->dc_table_len - 1;
+            f = vpc->dc_table[idx];
+            for (ch = 0; ch < CH; ch++)
+                px[ch] *= f;
+        }
+    }
+    vpc->timer_us[VPTIMER_DEPTHCUE] += vp_now_us() - t0;
+}
+
+vpResult vp_render_precheck(vpContext *vpc)
+{
+    vpResult r;
+    if ((r = vp_check_shader(vpc)) != VP_OK)
+        return r;
+    /* without an image size the view cannot be factored: say why */
+    if (vpc->image_width <= 0 || vpc->image_height <= 0)
+        return vp_error(vpc, VPERROR_BAD_IMAGE);
+    return VP_OK;
+}
+
+vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
+                             const unsigned char *image, const vpRLE **rle)
+{
+    vpResult r;
+    const vpRLE *copy;
+
+    if ((r = vp_check_voxel_fields(vpc)) != VP_OK)
+        return r;
+    if (vpc->cv == NULL || vpc->xlen <= 0 || vpc->ylen <= 0 ||
+        vpc->zlen <= 0 || vpc->cv->rle_bpv <= 0 ||
+        vpc->cv->xlen != vpc->xlen || vpc->cv->ylen != vpc->ylen ||
+        vpc->cv->zlen != vpc->zlen)
+        return vp_error(vpc, VPERROR_BAD_VOLUME);
+    copy = vp_rle_axis(vpc, v->axis, &r);
+    if (copy == NULL)
+        return vp_error(vpc, r);
+    if (image == NULL || vpc->image_width <= 0 || vpc->image_height <= 0)
+        return vp_error(vpc, VPERROR_BAD_IMAGE);
+    if ((r = vp_check_image(vpc)) != VP_OK)
+        return r;
+    if (vpc->shading_mode == VP_SHADE_LOOKUP &&
+        vpc->field_size[vpc->color_field] != 2)
+        return vp_error(vpc, VPERROR_BAD_SHADER);
+    *rle = copy;
+    return VP_OK;
+}
+
+vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                        vpIntImage *ib, unsigned char *image,
+                        long long *warp_us)
+{
+    vpResult r;
+    long long t0, t1, t2;
+
+    r = vp_ibuf_reserve(vpc, ib, v->int_width, v->int_height,
+                        vpc->color_channels);
+    if (r != VP_OK)
+        return r;
+    t0 = vp_now_us();
+    vp_clear_ibuf(ib);
+    t1 = vp_now_us();
+    vpc->timer_us[VPTIMER_CLEAR] += t1 - t0;
+    r = vp_composite(vpc, v, rle, ib);
+    if (r != VP_OK)
+        return r;
+    if (vpc->dc_enable)
+        vp_depth_cue_pixels(vpc, v, ib);
+    t2 = vp_now_us();
+    vpc->timer_us[VPTIMER_COMPOSITE] += t2 - t0;
+    vp_warp(vpc, v, ib, image);
+    t0 = vp_now_us();
+    vpc->timer_us[VPTIMER_WARP] += t0 - t2;
+    if (warp_us != NULL)
+        *warp_us += t0 - t2;
+    return VP_OK;
+}
+
+vpResult vpRenderClassifiedVolume(vpContext *vpc)
+{
+    vpResult r;
+    const vpRLE *rle;
+    long long t0;
+
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    t0 = vp_now_us();
+    if ((r = vp_render_precheck(vpc)) != VP_OK)
+        return r;
+    if ((r = vp_update_view(vpc)) != VP_OK)
+        return r;
+    if ((r = vp_render_postcheck(vpc, &vpc->view, vpc->image, &rle)) != VP_OK)
+        return r;
+    r = vp_render_view(vpc, &vpc->view, rle, &vpc->ibuf, vpc->image, NULL);
+    vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
+    return r;
+}

@@ -1,0 +1,242 @@
+/*
+ * stereo.c: vpRenderStereo, He and Kaufman's stereo shear-warp.
+ *
+ * The eyes see PROJECT * Ry(+a/2) * VIEW * MODEL (left) and
+ * PROJECT * Ry(-a/2) * VIEW * MODEL (right).  In VP_STEREO_LEFT_EYE the
+ * left eye is composited exactly (the same kernel arithmetic as a mono
+ * render) and the right eye receives the left's samples by re-projection
+ * in the same pass; in VP_STEREO_MIDDLE_EYE the centre view's samples are
+ * re-projected onto both eyes, so both carry the same (halved) error.
+ * Both eyes must share the rendered view's principal axis and slice
+ * order; when they cannot, the render falls back to two exact renders and
+ * vpGeti(VP_STEREO_AXIS_POLICY) says so.
+ */
+#include <math.h>
+#include <string.h>
+#include "vp_internal.h"
+
+static void eye_view(const vpContext *vpc, double degrees, vpMatrix4 vm)
+{
+    vpMatrix4 ry, view;
+    vp_rotation_matrix(ry, VP_Y_AXIS, degrees);
+    vpMatrixMult4(view, ry, (double (*)[4])vpc->transforms[VP_VIEW]);
+    vp_screen_matrix(vpc, view, vm);
+}
+
+/* Two exact, independent renders: the reference all modes compare to. */
+static vpResult render_separate(vpContext *vpc, const vpMatrix4 vml,
+                                const vpMatrix4 vmr, unsigned char *left,
+                                unsigned char *right)
+{
+    vpView vl, vr;
+    const vpRLE *rl, *rr;
+    vpResult r;
+
+    if ((r = vp_factor_view(vpc, vml, -1, &vl)) != VP_OK ||
+        (r = vp_factor_view(vpc, vmr, -1, &vr)) != VP_OK)
+        return vp_error(vpc, r);
+    if ((r = vp_render_postcheck(vpc, &vl, left, &rl)) != VP_OK ||
+        (r = vp_render_postcheck(vpc, &vr, right, &rr)) != VP_OK)
+        return r;
+    if ((r = vp_render_view(vpc, &vl, rl, &vpc->ibuf, left,
+                            &vpc->stereo_left_warp_us)) != VP_OK)
+        return r;
+    {
+        long long lc = vpc->stereo_left_composites;
+        if ((r = vp_render_view(vpc, &vr, rr, &vpc->ibuf_right, right,
+                                &vpc->stereo_right_warp_us)) != VP_OK)
+            return r;
+        vpc->stereo_right_composites = vpc->stereo_left_composites;
+        vpc->stereo_left_composites = lc;
+    }
+    vpc->stereo_axis_policy =
+        vl.axis == vr.axis ? VP_STEREO_SHARED_AXIS : VP_STEREO_FELL_BACK;
+    return VP_OK;
+}
+
+/* Factors eye view vm into *t and says whether it shares the rendered
+ * view's principal axis and slice order.  Where the eyes' own axes differ
+ * (views near 45 degrees between two axes) we render both eyes exactly
+ * instead of forcing one axis on both, as He and Kaufman suggest: a forced
+ * axis gives a valid image but not the one a mono render of that eye
+ * gives, and such views are rare. */
+static int same_axis(const vpContext *vpc, const vpMatrix4 vm,
+                     const vpView *rend, vpView *t)
+{
+    if (vp_factor_view(vpc, vm, -1, t) != VP_OK)
+        return 0;
+    return t->axis == rend->axis && t->k_ascending == rend->k_ascending;
+}
+
+/* Nearest re-projection misplaces a sample by the offset's rounding
+ * error, which changes linearly over the slices.  Shift the target eye's
+ * grid so that the error is zero at the front slice: with early ray
+ * termination the front slices carry most of what is seen, and both eyes
+ * of the middle-eye mode then get errors of the same size. */
+static void align_target(const vpView *r, vpView *t)
+{
+    const int k = r->k_ascending ? 0 : r->kcount - 1;
+    const double ou = t->trans_i - r->trans_i + k * (t->shear_i - r->shear_i);
+    const double ov = t->trans_j - r->trans_j + k * (t->shear_j - r->shear_j);
+    vp_view_shift(t, floor(ou + 0.5) - ou, floor(ov + 0.5) - ov);
+}
+
+/* Allocate a target's segment state for a rendered image of w x h. */
+static vpResult target_alloc(vpContext *vpc, vpEyeTarget *t, int w, int h)
+{
+    size_t n = (size_t)w * h;
+    t->seg = vp_alloc(vpc, n * (vpc->color_channels + 2) * sizeof(float),
+                      "stereo segments");
+    t->done = vp_alloc(vpc, n, "stereo segment state");
+    if (t->seg == NULL || t->done == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    return VP_OK;
+}
+
+static void finish_image(vpContext *vpc, const vpView *v, vpIntImage *ib,
+                         unsigned char *image, long long *warp_us)
+{
+    long long t0, t1;
+    if (vpc->dc_enable)
+        vp_depth_cue_pixels(vpc, v, ib);
+    t0 = vp_now_us();
+    vp_warp(vpc, v, ib, image);
+    t1 = vp_now_us();
+    vpc->timer_us[VPTIMER_WARP] += t1 - t0;
+    *warp_us += t1 - t0;
+}
+
+vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
+                        unsigned char *right_image)
+{
+    vpMatrix4 vml, vmr, vmc;
+    vpView vrend;
+    vpStereoTargets st;
+    vpKArgs ka;
+    const vpRLE *rle;
+    vpIntImage *rib, *tib[2];
+    unsigned char *timg[2];
+    long long *twarp[2];
+    vpResult r;
+    long long t0, t1;
+    int e, ntargets, fallback = 0;
+    const int middle = vpc != NULL && vpc->stereo_mode == VP_STEREO_MIDDLE_EYE;
+
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    if (left_image == NULL || right_image == NULL ||
+        left_image == right_image)
+        return vp_error(vpc, VPERROR_BAD_IMAGE);
+    t0 = vp_now_us();
+    vpc->stereo_left_composites = vpc->stereo_right_composites = 0;
+    vpc->stereo_segment_composites = 0;
+    vpc->stereo_left_warp_us = vpc->stereo_right_warp_us = 0;
+    if ((r = vp_render_precheck(vpc)) != VP_OK)
+        return r;
+
+    eye_view(vpc, +0.5 * vpc->stereo_angle, vml);
+    eye_view(vpc, -0.5 * vpc->stereo_angle, vmr);
+
+    if (vpc->stereo_mode == VP_STEREO_SEPARATE) {
+        r = render_separate(vpc, vml, vmr, left_image, right_image);
+        vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
+        return r;
+    }
+
+    memset(&st, 0, sizeof(st));
+    if (middle) {
+        vp_screen_matrix(vpc, vpc->transforms[VP_VIEW], vmc);
+        r = vp_factor_view(vpc, vmc, -1, &vrend);
+        ntargets = 2;
+        if (r == VP_OK &&
+            (!same_axis(vpc, vml, &vrend, &st.t[0].v) ||
+             !same_axis(vpc, vmr, &vrend, &st.t[1].v)))
+            fallback = 1;
+        rib = &vpc->ibuf_middle;
+        tib[0] = &vpc->ibuf;
+        tib[1] = &vpc->ibuf_right;
+        timg[0] = left_image;
+        timg[1] = right_image;
+        twarp[0] = &vpc->stereo_left_warp_us;
+        twarp[1] = &vpc->stereo_right_warp_us;
+    } else {
+        r = vp_factor_view(vpc, vml, -1, &vrend);
+        ntargets = 1;
+        if (r == VP_OK && !same_axis(vpc, vmr, &vrend, &st.t[0].v))
+            fallback = 1;
+        rib = &vpc->ibuf;
+        tib[0] = &vpc->ibuf_right;
+        timg[0] = right_image;
+        twarp[0] = &vpc->stereo_right_warp_us;
+    }
+    if (r != VP_OK)
+        return vp_error(vpc, r);
+    if (fallback) {
+        r = render_separate(vpc, vml, vmr, left_image, right_image);
+        vpc->stereo_axis_policy = VP_STEREO_FELL_BACK;
+        vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
+        return r;
+    }
+    if ((r = vp_render_postcheck(vpc, &vrend, left_image, &rle)) != VP_OK)
+        return r;
+    vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
+    if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
+        for (e = 0; e < ntargets; e++)
+            align_target(&vrend, &st.t[e].v);
+
+    /* intermediate images and segment state */
+    if ((r = vp_ibuf_reserve(vpc, rib, vrend.int_width, vrend.int_height,
+                             vpc->color_channels)) != VP_OK)
+        return r;
+    for (e = 0; e < ntargets; e++)
+        if ((r = vp_ibuf_reserve(vpc, tib[e], st.t[e].v.int_width,
+                                 st.t[e].v.int_height,
+                                 vpc->color_channels)) != VP_OK)
+            return r;
+    st.count = ntargets;
+    st.linear = vpc->stereo_reprojection == VP_REPROJECT_LINEAR;
+    st.both = vp_alloc(vpc, (size_t)rib->width * rib->height,
+                       "stereo opaque map");
+    r = st.both == NULL ? vp_error(vpc, VPERROR_NO_MEMORY) : VP_OK;
+    for (e = 0; e < ntargets && r == VP_OK; e++) {
+        st.t[e].ib = tib[e];
+        r = target_alloc(vpc, &st.t[e], rib->width, rib->height);
+    }
+    if (r == VP_OK) {
+        t1 = vp_now_us();
+        vp_clear_ibuf(rib);
+        for (e = 0; e < ntargets; e++)
+            vp_clear_ibuf(tib[e]);
+        memset(st.both, 0, (size_t)rib->width * rib->height);
+        vpc->timer_us[VPTIMER_CLEAR] += vp_now_us() - t1;
+
+        vp_kargs_init(vpc, &vrend, rle, rib, &ka);
+        ka.direct = !middle;
+        ka.st = &st;
+        r = vp_composite_stereo(vpc, &ka);
+        vpc->timer_us[VPTIMER_COMPOSITE] += vp_now_us() - t1;
+    }
+    if (r == VP_OK) {
+        if (middle) {
+            vpc->stereo_left_composites = st.t[0].composites;
+            vpc->stereo_right_composites = st.t[1].composites;
+            vpc->stereo_segment_composites =
+                st.t[0].composites + st.t[1].composites;
+        } else {
+            vpc->stereo_left_composites = ka.composites;
+            vpc->stereo_right_composites = st.t[0].composites;
+            vpc->stereo_segment_composites = st.t[0].composites;
+            finish_image(vpc, &vrend, rib, left_image,
+                         &vpc->stereo_left_warp_us);
+        }
+        for (e = 0; e < ntargets; e++)
+            finish_image(vpc, &st.t[e].v, tib[e], timg[e], twarp[e]);
+    }
+    vp_free(vpc, st.both);
+    for (e = 0; e < ntargets; e++) {
+        vp_free(vpc, st.t[e].seg);
+        vp_free(vpc, st.t[e].done);
+    }
+    vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
+    return r;
+}

@@ -1,0 +1,320 @@
+/*
+ * vp_internal.h: the one private header of volpack-stereo.
+ *
+ * The context holds all state (no globals), so contexts are independent and
+ * may be used from different threads at once.  Names starting with vp_ are
+ * internal: the version script keeps them out of libvolpack.so.
+ */
+#ifndef VP_INTERNAL_H
+#define VP_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "volpack.h"
+
+#define VP_SHADE_CALLBACK 20   /* shading_mode values, as VolPack 1.0 */
+#define VP_SHADE_LOOKUP   21
+
+/* Property slots of matl_props[m][side][p]; colours are stored x255. */
+enum { VP_MP_AMB_R, VP_MP_DIFF_R, VP_MP_SPEC_R, VP_MP_AMB_G, VP_MP_DIFF_G,
+       VP_MP_SPEC_G, VP_MP_AMB_B, VP_MP_DIFF_B, VP_MP_SPEC_B, VP_MP_SHINY,
+       VP_MP_COUNT };
+#define VP_SIDE_EXTERIOR 0
+#define VP_SIDE_INTERIOR 1
+
+typedef void (*vpGrayShadeFunc)(void *voxel, float *i, void *client);
+typedef void (*vpRGBShadeFunc)(void *voxel, float *r, float *g, float *b,
+                               void *client);
+typedef int (*vpIOFunc)(int fd, void *buf, unsigned nbytes);
+typedef void *(*vpMmapFunc)(int fd, unsigned offset, void *client);
+typedef void (*vpLogAllocFunc)(void *ptr, int size, char *use, int line,
+                               char *file, void *client);
+typedef void (*vpLogFreeFunc)(void *ptr, void *client);
+typedef void (*vpStatusFunc)(double fraction, void *client);
+
+/*
+ * One run-length copy of the classified volume, in the permuted (i,j,k)
+ * order of its principal axis (X copy: i=y j=z k=x; Y: i=z j=x k=y;
+ * Z: i=x j=y k=z).  Runs are bytes in (transparent, non-transparent) pairs
+ * per scanline, longer runs split as 255,0,rest; each scanline has an even
+ * number of run bytes summing to ilen.  Voxel records are rle_bpv bytes:
+ * the first rle_bpv-1 raw bytes, then the opacity byte.
+ *
+ * scan_run[s] and scan_data[s] give the byte offset into runs and the voxel
+ * index into data of scanline s = k*jlen + j (klen*jlen + 1 entries, the
+ * last one being the totals), so any scanline is reached in O(1).
+ */
+typedef struct {
+    int ilen, jlen, klen;
+    size_t num_runs;            /* bytes in runs */
+    size_t num_voxels;          /* records in data */
+    unsigned char *runs;
+    unsigned char *data;        /* num_voxels * rle_bpv bytes */
+    size_t *scan_run;
+    size_t *scan_data;
+    int mapped;                 /* runs/data point into a mapped file */
+} vpRLE;
+
+/* The classified volume: up to three copies; copies are built lazily. */
+typedef struct {
+    int xlen, ylen, zlen;
+    int rle_bpv;
+    double min_opacity;          /* the threshold it was classified with */
+    vpRLE *axis[3];              /* indexed by VP_X_AXIS..VP_Z_AXIS */
+    /* incremental construction through vpClassifyScanline */
+    int next_scanline;           /* 0..ylen*zlen */
+    size_t runs_cap, data_cap;
+} vpClassified;
+
+/*
+ * The factored view for one eye: everything the compositing and warp
+ * stages need, derived from the matrices, the volume size and the image.
+ */
+typedef struct {
+    int axis;                   /* principal axis, VP_X_AXIS.. */
+    int icount, jcount, kcount; /* permuted volume size */
+    double shear_i, shear_j;
+    double trans_i, trans_j;
+    int k_ascending;            /* 1: k = 0..kcount-1 is front to back */
+    int int_width, int_height;  /* intermediate image size */
+    double depth_000, depth_di, depth_dj, depth_dk; /* depth(i,j,k) coeffs */
+    double warp[3][3];          /* intermediate (u,v,1) -> image (x,y,1) */
+    double pvm[4][4];           /* permuted view matrix */
+    float opac_correct[256];    /* 1-(1-q/255)^L */
+} vpView;
+
+/* An intermediate image: premultiplied colour (0..255) and opacity, with
+ * run links marking opaque pixels for early ray termination. */
+typedef struct {
+    int width, height, channels;
+    size_t cap;                 /* pixels allocated */
+    float *pix;                 /* width*height*(channels+1) floats */
+    uint32_t *lnk;              /* 0: not opaque; n: n opaque from here */
+} vpIntImage;
+
+struct _vp_context {
+    /* volume layout */
+    int xlen, ylen, zlen;
+    int raw_bytes_per_voxel;
+    int num_voxel_fields, num_shade_fields, num_clsfy_params;
+    int field_size[VP_MAX_FIELDS], field_offset[VP_MAX_FIELDS],
+        field_max[VP_MAX_FIELDS];
+    void *raw_voxels;
+    int raw_voxels_size;
+    int xstride, ystride, zstride;
+
+    /* classification */
+    double min_opacity;
+    int param_field[VP_MAX_FIELDS];
+    float *clsfy_table[VP_MAX_FIELDS];
+    int clsfy_table_size[VP_MAX_FIELDS];
+    int param_maxrange[VP_MAX_FIELDS];   /* octree thresholds */
+    int skip_rle[3];                     /* vpEnable(VP_VIEW_?_AXIS, 0) */
+    vpClassified *cv;
+
+    /* shading */
+    int color_channels;
+    int shading_mode;
+    vpGrayShadeFunc gray_shade_func;
+    vpRGBShadeFunc rgb_shade_func;
+    float *shade_color_table;
+    int shade_color_table_size;
+    float *shade_weight_table;
+    int shade_weight_table_size;
+    int num_materials, color_field, weight_field;
+    double matl_props[VP_MAX_MATERIAL][2][VP_MP_COUNT];
+    int light_enable[VP_MAX_LIGHTS];
+    vpVector4 light_vector[VP_MAX_LIGHTS];
+    vpVector3 light_color[VP_MAX_LIGHTS];
+    int light_both_sides, reverse_surface_sides, clamp_shade_table;
+
+    /* depth cueing */
+    int dc_enable;
+    double dc_front_factor, dc_density, dc_quantization;
+    int dc_table_len_hint;
+    float *dc_table;            /* built on demand by the renderer */
+    int dc_table_len;
+
+    /* matrices */
+    vpMatrix4 transforms[3];    /* VP_MODEL, VP_VIEW, VP_PROJECT */
+    int current_matrix, concat_left, axis_override;
+
+    /* image */
+    unsigned char *image;
+    int image_width, image_height, image_bytes_per_scan, pixel_type;
+    double max_opacity;
+    int int_width_hint, int_height_hint;
+
+    /* shadows (stored; rendering with shadows is not implemented yet) */
+    int enable_shadows, shadow_light_num, shadow_width_hint,
+        shadow_height_hint, shadow_bias;
+    float *shadow_color_table;
+    int shadow_color_table_size;
+
+    /* factored view and intermediate image of the last render */
+    int view_valid;
+    vpView view;
+    vpIntImage ibuf;
+
+    /* stereo */
+    double stereo_angle;
+    int stereo_mode, stereo_reprojection;
+    int stereo_axis_policy;
+    long long stereo_left_composites, stereo_right_composites,
+        stereo_segment_composites;
+    long long stereo_left_warp_us, stereo_right_warp_us;
+    vpIntImage ibuf_right;
+    vpIntImage ibuf_middle;
+
+    /* callbacks */
+    vpIOFunc read_func, write_func;
+    vpMmapFunc mmap_func;
+    vpLogAllocFunc log_alloc_func;
+    vpLogFreeFunc log_free_func;
+    vpStatusFunc status_func;
+    void *client_data;
+
+    /* errors, timers, debugging */
+    vpResult error_code;
+    long long timer_us[VPTIMER_COUNT];
+    int debug_enable[VPDEBUG_COUNT];
+    int trace_u, trace_v, trace_shadow_k;
+};
+
+/* ---- context.c ---- */
+/* Records code as the context's error unless one is already pending;
+ * returns code.  vpc may be NULL (nothing is recorded). */
+vpResult vp_error(vpContext *vpc, vpResult code);
+/* Allocation through the context's logging callbacks; NULL on failure
+ * (the caller returns VPERROR_NO_MEMORY).  vpc may be NULL. */
+void *vp_alloc(vpContext *vpc, size_t bytes, const char *use);
+void *vp_calloc(vpContext *vpc, size_t bytes, const char *use);
+void *vp_realloc(vpContext *vpc, void *ptr, size_t bytes, const char *use);
+void vp_free(vpContext *vpc, void *ptr);
+long long vp_now_us(void);
+void vp_status(vpContext *vpc, double fraction);
+
+/* ---- volume.c: the checks VolPack 1.0 runs before work ---- */
+vpResult vp_check_voxel_fields(vpContext *vpc);   /* BAD_VOXEL */
+vpResult vp_check_raw_volume(vpContext *vpc);     /* + BAD_VOLUME */
+vpResult vp_check_classifier(vpContext *vpc);     /* + BAD_CLASSIFIER */
+vpResult vp_check_shader(vpContext *vpc);         /* BAD_SHADER */
+vpResult vp_check_image(vpContext *vpc);          /* BAD_IMAGE/OPTION */
+/* Opacity of one raw voxel: product of the classifier table lookups. */
+double vp_voxel_opacity(const vpContext *vpc, const unsigned char *voxel);
+/* Unsigned value of a 1-, 2- or 4-byte field at p (native byte order). */
+unsigned vp_field_value(const unsigned char *p, int size);
+int vp_rle_bytes_per_voxel(const vpContext *vpc);
+
+/* ---- classify.c / rle.c ---- */
+void vp_destroy_classified(vpContext *vpc);
+/* Returns the copy for axis, building it from an existing copy if needed;
+ * NULL with *err set when there is no classified volume or no memory. */
+vpRLE *vp_rle_axis(vpContext *vpc, int axis, vpResult *err);
+void vp_rle_free(vpContext *vpc, vpRLE *rle);
+
+/* ---- matrix.c ---- */
+void vp_matrix_copy(vpMatrix4 dst, const vpMatrix4 src);
+void vp_rotation_matrix(vpMatrix4 m, int axis, double degrees);
+/* Inverse of a 4x4 matrix; VPERROR_SINGULAR if it has none. */
+vpResult vp_matrix_invert(vpMatrix4 inv, const vpMatrix4 m);
+
+/* ---- view.c ---- */
+void vp_invalidate_view(vpContext *vpc);
+/* vm = Viewport * PROJECT * VIEW * MODEL * Pre for the given VIEW. */
+void vp_screen_matrix(const vpContext *vpc, const vpMatrix4 view,
+                      vpMatrix4 vm);
+/* Factor an affine view; axis < 0 means choose the principal axis
+ * (honouring VP_AXIS_OVERRIDE). */
+vpResult vp_factor_view(const vpContext *vpc, const vpMatrix4 vm,
+                        int axis, vpView *out);
+void vp_view_shift(vpView *v, double du, double dv);
+/* Factor the context's own view into vpc->view if it is stale. */
+vpResult vp_update_view(vpContext *vpc);
+
+/* ---- composite.c: arguments of one compositing pass ---- */
+typedef struct vpStereoTargets vpStereoTargets;   /* stereo.c */
+typedef struct {
+    vpContext *vpc;
+    const vpView *v;            /* the composited (rendered) view */
+    const vpRLE *rle;
+    vpIntImage *ib;             /* its intermediate image */
+    int direct;                 /* composite samples into ib */
+    int bpv;                    /* classified record size */
+    const float *opc;           /* opacity correction of v */
+    const float *color_table, *weight_table;
+    int color_off, weight_off, nm;
+    float min_opacity;
+    double max_opacity;
+    int dc;                     /* depth cueing on */
+    double dc_step, dc_scale;
+    long long composites;       /* samples composited into ib */
+    vpStereoTargets *st;        /* re-projection targets, or NULL */
+} vpKArgs;
+int vp_kernel_shading(const vpContext *vpc);
+
+/* Stereo re-projection targets: eyes that receive the rendered view's
+ * samples shifted by a per-slice offset instead of being rendered. */
+#define VP_CORR_N 1024
+typedef struct {
+    vpView v;                   /* the target eye's own factorization */
+    vpIntImage *ib;             /* its intermediate image */
+    float *seg;                 /* per rendered pixel: colour[CH], alpha,
+                                   target alpha at the segment's start */
+    uint8_t *done;              /* target opaque through this segment */
+    int nu, nv, started;
+    float fu;                   /* linear: fractional part of the offset */
+    int correct;                /* the eyes' opacity corrections differ */
+    float corr_a[VP_CORR_N + 2], corr_r[VP_CORR_N + 2];
+    long long composites;       /* composites into ib */
+    /* linear: this slice's bilinear weights, integer pixel offset from
+     * the rendered slice, and depth-cue ratio to the rendered eye */
+    float wTL, wTR, wBL, wBR, sdc;
+    int dsu, dsv;
+    double dc_step;
+    /* linear, this intermediate row */
+    float *trow;
+    uint32_t *tlnk;
+    int qoff;
+} vpEyeTarget;
+
+struct vpStereoTargets {
+    int count, linear, channels, direct;
+    int width, height;          /* of the rendered intermediate image */
+    const uint32_t *rlnk;       /* its links */
+    uint8_t *both;              /* every image is opaque at this pixel */
+    uint8_t *row_both;
+    double max_opacity;
+    float min_opacity;
+    vpEyeTarget t[2];
+};
+vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka);
+void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                   vpIntImage *ib, vpKArgs *ka);
+
+/* ---- render.c / composite.c / warp.c ---- */
+vpResult vp_ibuf_reserve(vpContext *vpc, vpIntImage *ib, int w, int h,
+                         int channels);
+void vp_ibuf_free(vpContext *vpc, vpIntImage *ib);
+vpResult vp_depth_cue_table(vpContext *vpc, int needed);
+/* Composite the classified volume into ib for view v. */
+vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                      vpIntImage *ib);
+/* Warp ib through v->warp into image (layout of vpSetImage). */
+void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+             unsigned char *image);
+/* The checks vpRenderClassifiedVolume makes before factoring the view
+ * (shader, voxel fields) and after (classified copy, image). */
+vpResult vp_render_precheck(vpContext *vpc);
+vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
+                             const unsigned char *image, const vpRLE **rle);
+/* Clear ib, composite, depth-cue and warp one view into image; the warp's
+ * microseconds are added to *warp_us when it is not NULL. */
+vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                        vpIntImage *ib, unsigned char *image,
+                        long long *warp_us);
+void vp_clear_ibuf(vpIntImage *ib);
+void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
+int vp_pixel_bytes(int pixel_type);
+
+#endif /* VP_INTERNAL_H */

@@ -1,0 +1,518 @@
+/*
+ * test_render.c: the compositing kernels and the warp against simple
+ * references written from the definitions (dense slices, no run-length
+ * coherence, no opaque-pixel links), every pixel type, timers, errors.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "vp_internal.h"
+
+typedef struct {
+    uint16_t normal;
+    uint8_t density;
+    uint8_t gradient;
+    uint8_t material;           /* weight field for multi-material tests */
+    uint8_t pad[3];
+} voxel;
+
+#define XL 23
+#define YL 19
+#define ZL 15
+#define NV (XL * YL * ZL)
+
+typedef struct {
+    vpContext *vpc;
+    voxel vox[NV];
+    unsigned char scalars[NV];
+    float dramp[256], gramp[VP_GRAD_MAX + 1];
+    float shade[(VP_NORM_MAX + 1) * 3 * 3];
+    float weights[256 * 3];
+    unsigned char image[64 * 3 * 64 + 64 * 3 * 8];
+} scene;
+
+static void make_scene(scene *s, int channels, int materials, double minop)
+{
+    int x, y, z, i;
+    int dx[] = { 0, 40, 120, 255 };
+    float dy[] = { 0.0f, 0.0f, 0.8f, 1.0f };
+    int gx[] = { 0, 3, 40, VP_GRAD_MAX };
+    float gy[] = { 0.2f, 0.5f, 1.0f, 1.0f };
+    vpContext *vpc = vpCreateContext();
+
+    memset(s, 0, sizeof(*s));
+    s->vpc = vpc;
+    for (z = 0; z < ZL; z++)
+        for (y = 0; y < YL; y++)
+            for (x = 0; x < XL; x++) {
+                double fx = (x - XL / 2.0) / 8.0, fy = (y - YL / 2.0) / 7.0;
+                double fz = (z - ZL / 2.0) / 6.0;
+                double r = sqrt(fx * fx + fy * fy + fz * fz);
+                double v = 255.0 * exp(-r * r * 1.5) +
+                           40.0 * sin(x * 0.9) * cos(y * 0.7);
+                s->scalars[(z * YL + y) * XL + x] =
+                    (unsigned char)(v < 0 ? 0 : v > 255 ? 255 : v);
+                s->vox[(z * YL + y) * XL + x].material =
+                    (uint8_t)((x * 37 + y * 11 + z * 5) & 255);
+            }
+    assert_int_equal(vpSetVolumeSize(vpc, XL, YL, ZL), VP_OK);
+    assert_int_equal(vpSetVoxelSize(vpc, sizeof(voxel), 4, 4, 2), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 1, 1, 2, 255), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 3, 1, 4, 255), VP_OK);
+    assert_int_equal(vpSetRawVoxels(vpc, s->vox, sizeof(s->vox),
+                                    sizeof(voxel), sizeof(voxel) * XL,
+                                    sizeof(voxel) * XL * YL), VP_OK);
+    assert_int_equal(vpVolumeNormals(vpc, s->scalars, NV, 1, 2, 0), VP_OK);
+    assert_int_equal(vpRamp(s->dramp, sizeof(float), 4, dx, dy), VP_OK);
+    assert_int_equal(vpRamp(s->gramp, sizeof(float), 4, gx, gy), VP_OK);
+    assert_int_equal(vpSetClassifierTable(vpc, 0, 1, s->dramp,
+                                          sizeof(s->dramp)), VP_OK);
+    assert_int_equal(vpSetClassifierTable(vpc, 1, 2, s->gramp,
+                                          sizeof(s->gramp)), VP_OK);
+    assert_int_equal(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, minop), VP_OK);
+    assert_int_equal(vpClassifyVolume(vpc), VP_OK);
+    for (i = 0; i < 256 * 3; i++)
+        s->weights[i] = (float)((i * 7 % 11) / 10.0);
+    assert_int_equal(vpSetLookupShader(vpc, channels, materials, 0, s->shade,
+                         (VP_NORM_MAX + 1) * channels * materials * 4,
+                         materials > 1 ? 3 : 0,
+                         materials > 1 ? s->weights : NULL,
+                         materials > 1 ? 256 * materials * 4 : 0), VP_OK);
+    for (i = 0; i < materials; i++)
+        assert_int_equal(vpSetMaterial(vpc, VP_MATERIAL0 + i, VP_DIFFUSE,
+                                       VP_BOTH_SIDES, 0.5 + 0.1 * i, 0.4,
+                                       0.3), VP_OK);
+    assert_int_equal(vpShadeTable(vpc), VP_OK);
+}
+
+/* Decodes one run-length copy into a dense array of record pointers. */
+static const unsigned char **decode(const vpRLE *r, int bpv)
+{
+    size_t n = (size_t)r->ilen * r->jlen * r->klen, s;
+    const unsigned char **d = calloc(n, sizeof(*d));
+    assert_non_null(d);
+    for (s = 0; s < (size_t)r->jlen * r->klen; s++) {
+        const unsigned char *run = r->runs + r->scan_run[s];
+        const unsigned char *dat = r->data + r->scan_data[s] * bpv;
+        int i = 0, nz = 0;
+        while (i < r->ilen) {
+            int len = *run++, q;
+            for (q = 0; q < len; q++, i++)
+                if (nz) { d[s * r->ilen + i] = dat; dat += bpv; }
+            nz ^= 1;
+        }
+    }
+    return d;
+}
+
+/* The kernel's arithmetic, written densely: every pixel of every slice is
+ * resampled from its four voxels and composited unless already opaque. */
+static void reference_composite(vpContext *vpc, const vpView *v,
+                                const vpRLE *rle, float *out)
+{
+    const int bpv = vpc->cv->rle_bpv, CH = vpc->color_channels, PS = CH + 1;
+    const int W = v->int_width, H = v->int_height;
+    const unsigned char **d = decode(rle, bpv);
+    vpKArgs ka;
+    int kk, i, j, c;
+
+    vp_kargs_init(vpc, v, rle, &vpc->ibuf, &ka);
+    memset(out, 0, sizeof(float) * W * H * PS);
+    for (kk = 0; kk < v->kcount; kk++) {
+        int k = v->k_ascending ? kk : v->kcount - 1 - kk;
+        double slu = v->shear_i * k + v->trans_i;
+        double slv = v->shear_j * k + v->trans_j;
+        int su = (int)ceil(slu) - 1, sv = (int)ceil(slv) - 1;
+        float fu = (float)(slu - su), fv = (float)(slv - sv);
+        float w[4];
+        float sdc = ka.dc ? (float)(ka.dc_scale * exp(ka.dc_step * kk)) : 1;
+        w[0] = fu * fv;                 /* (i-1, j-1) */
+        w[1] = (1.0f - fu) * fv;        /* (i, j-1) */
+        w[2] = fu * (1.0f - fv);        /* (i-1, j) */
+        w[3] = (1.0f - fu) * (1.0f - fv);
+        for (j = 0; j <= v->jcount; j++)
+            for (i = 0; i <= v->icount; i++) {
+                float a[4] = { 0, 0, 0, 0 }, col[4][3];
+                float aa, cc[3], *px;
+                int n;
+                memset(col, 0, sizeof(col));
+                for (n = 0; n < 4; n++) {
+                    int vi = i - 1 + (n & 1), vj = j - 1 + (n >> 1);
+                    const unsigned char *rec;
+                    float s3[3] = { 0, 0, 0 }, wgt;
+                    uint16_t nrm;
+                    if (vi < 0 || vj < 0 || vi >= v->icount ||
+                        vj >= v->jcount)
+                        continue;
+                    rec = d[((size_t)k * v->jcount + vj) * v->icount + vi];
+                    if (rec == NULL)
+                        continue;
+                    memcpy(&nrm, rec + ka.color_off, 2);
+                    if (ka.nm == 1) {
+                        for (c = 0; c < CH; c++)
+                            s3[c] = ka.color_table[nrm * CH + c];
+                    } else {
+                        int m;
+                        for (m = 0; m < ka.nm; m++)
+                            for (c = 0; c < CH; c++)
+                                s3[c] += ka.color_table[(nrm * ka.nm + m) *
+                                                        CH + c] *
+                                         ka.weight_table[rec[ka.weight_off] *
+                                                         ka.nm + m];
+                    }
+                    a[n] = ka.opc[rec[bpv - 1]];
+                    wgt = a[n] * sdc;
+                    for (c = 0; c < CH; c++)
+                        col[n][c] = s3[c] * wgt;
+                }
+                aa = w[0] * a[0] + w[1] * a[1] + w[2] * a[2] + w[3] * a[3];
+                for (c = 0; c < CH; c++)
+                    cc[c] = w[0] * col[0][c] + w[1] * col[1][c] +
+                            w[2] * col[2][c] + w[3] * col[3][c];
+                px = out + ((size_t)(sv + j) * W + su + i) * PS;
+                if (aa > ka.min_opacity && px[CH] < ka.max_opacity) {
+                    float t = 1.0f - px[CH];
+                    for (c = 0; c < CH; c++)
+                        px[c] += cc[c] * t;
+                    px[CH] += aa * t;
+                }
+            }
+    }
+    free(d);
+}
+
+typedef struct { double yaw, pitch; } view_case;
+static const view_case views[] = {
+    { 0, 0 }, { 30, -15 }, { 45, 0 }, { 60, 10 }, { 90, 0 }, { 130, -15 },
+    { 200, 25 }, { 300, -40 }, { 10, 80 }, { 0, -90 }, { 45, 35.26 },
+};
+#define NVIEWS ((int)(sizeof(views) / sizeof(views[0])))
+
+static void set_view(vpContext *vpc, double yaw, double pitch)
+{
+    assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
+    assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT), VP_OK);
+    assert_int_equal(vpRotate(vpc, VP_Y_AXIS, yaw), VP_OK);
+    assert_int_equal(vpRotate(vpc, VP_X_AXIS, pitch), VP_OK);
+}
+
+static void check_kernel(int channels, int materials, double minop,
+                         double maxop, int depth_cue)
+{
+    static scene s;
+    int vi, axes_seen[3] = { 0, 0, 0 };
+    make_scene(&s, channels, materials, minop);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64 * 3,
+                                channels == 3 ? VP_RGB : VP_LUMINANCE), VP_OK);
+    assert_int_equal(vpSetd(s.vpc, VP_MAX_RAY_OPACITY, maxop), VP_OK);
+    assert_int_equal(vpEnable(s.vpc, VP_DEPTH_CUE, depth_cue), VP_OK);
+    for (vi = 0; vi < NVIEWS; vi++) {
+        const vpRLE *rle;
+        vpResult err;
+        float *ref;
+        size_t n;
+        set_view(s.vpc, views[vi].yaw, views[vi].pitch);
+        assert_int_equal(vp_update_view(s.vpc), VP_OK);
+        axes_seen[s.vpc->view.axis] = 1;
+        rle = vp_rle_axis(s.vpc, s.vpc->view.axis, &err);
+        assert_non_null(rle);
+        assert_int_equal(vp_ibuf_reserve(s.vpc, &s.vpc->ibuf,
+                                         s.vpc->view.int_width,
+                                         s.vpc->view.int_height,
+                                         channels), VP_OK);
+        vp_clear_ibuf(&s.vpc->ibuf);
+        assert_int_equal(vp_composite(s.vpc, &s.vpc->view, rle,
+                                      &s.vpc->ibuf), VP_OK);
+        n = (size_t)s.vpc->view.int_width * s.vpc->view.int_height *
+            (channels + 1);
+        ref = malloc(n * sizeof(float));
+        assert_non_null(ref);
+        reference_composite(s.vpc, &s.vpc->view, rle, ref);
+        if (memcmp(ref, s.vpc->ibuf.pix, n * sizeof(float)) != 0) {
+            size_t q, bad = 0;
+            for (q = 0; q < n; q++)
+                if (ref[q] != s.vpc->ibuf.pix[q]) bad++;
+            free(ref);
+            fail_msg("view %d (yaw %g pitch %g axis %d): %zu of %zu floats "
+                     "differ (ch %d mat %d minop %g maxop %g)", vi,
+                     views[vi].yaw, views[vi].pitch, s.vpc->view.axis, bad, n,
+                     channels, materials, minop, maxop);
+        }
+        free(ref);
+    }
+    /* the views cover every principal axis */
+    assert_true(axes_seen[0] && axes_seen[1] && axes_seen[2]);
+    vpDestroyContext(s.vpc);
+}
+
+static void test_kernel_gray_one_material(void **state)
+{
+    (void)state;
+    check_kernel(1, 1, 0.05, 1.0, 0);
+    check_kernel(1, 1, 0.0, 0.95, 1);
+    check_kernel(1, 1, -1.0, 0.5, 0);
+}
+
+static void test_kernel_gray_materials(void **state)
+{
+    (void)state;
+    check_kernel(1, 3, 0.05, 0.95, 1);
+}
+
+static void test_kernel_rgb(void **state)
+{
+    (void)state;
+    check_kernel(3, 1, 0.05, 0.95, 0);
+    check_kernel(3, 2, 0.0, 1.0, 1);
+}
+
+/* A double-precision bilinear warp; ours quantizes weights to 1/63. */
+static void test_warp_against_reference(void **state)
+{
+    static scene s;
+    int vi;
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    for (vi = 0; vi < NVIEWS; vi++) {
+        const vpView *v;
+        double det, maxerr = 0;
+        int x, y;
+        set_view(s.vpc, views[vi].yaw, views[vi].pitch);
+        assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+        v = &s.vpc->view;
+        det = v->warp[0][0] * v->warp[1][1] - v->warp[0][1] * v->warp[1][0];
+        for (y = 0; y < 64; y++)
+            for (x = 0; x < 64; x++) {
+                double dx = x - v->warp[0][2], dy = y - v->warp[1][2];
+                double u = (v->warp[1][1] * dx - v->warp[0][1] * dy) / det;
+                double w = (-v->warp[1][0] * dx + v->warp[0][0] * dy) / det;
+                int iu = (int)floor(u), iw = (int)floor(w), n;
+                double fu = u - iu, fw = w - iw, acc = 0;
+                for (n = 0; n < 4; n++) {
+                    int pu = iu + (n & 1), pw = iw + (n >> 1);
+                    double wt = ((n & 1) ? fu : 1 - fu) *
+                                ((n >> 1) ? fw : 1 - fw);
+                    if (pu < 0 || pw < 0 || pu >= s.vpc->ibuf.width ||
+                        pw >= s.vpc->ibuf.height)
+                        continue;
+                    acc += wt * s.vpc->ibuf.pix[((size_t)pw *
+                                                 s.vpc->ibuf.width + pu) * 2];
+                }
+                if (acc > 255) acc = 255;
+                if (fabs(acc - s.image[y * 64 + x]) > maxerr)
+                    maxerr = fabs(acc - s.image[y * 64 + x]);
+            }
+        /* weights quantized to 1/63 steps and truncation to integers */
+        assert_true(maxerr <= 6.0);
+    }
+    vpDestroyContext(s.vpc);
+}
+
+/* Every pixel type carries the same values; padding is never written. */
+static void test_pixel_types(void **state)
+{
+    static scene s;
+    static const int gray_types[] = { VP_ALPHA, VP_LUMINANCE, VP_LUMINANCEA };
+    static const int rgb_types[] = { VP_ALPHA, VP_RGB, VP_RGBA, VP_BGR,
+                                     VP_ABGR };
+    unsigned char lum[64 * 64], alpha[64 * 64];
+    int t, x, y, pass;
+    (void)state;
+    for (pass = 0; pass < 2; pass++) {
+        const int ch = pass ? 3 : 1;
+        const int *types = pass ? rgb_types : gray_types;
+        const int ntypes = pass ? 5 : 3;
+        make_scene(&s, ch, 1, 0.05);
+        set_view(s.vpc, 30, -15);
+        for (t = 0; t < ntypes; t++) {
+            int bpp = vp_pixel_bytes(types[t]);
+            const int w = 48, h = 40, scan = w * bpp + 5;
+            static unsigned char img[(48 * 4 + 5) * 40];
+            memset(img, 0xEE, sizeof(img));
+            assert_int_equal(vpSetImage(s.vpc, img, w, h, scan, types[t]),
+                             VP_OK);
+            assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+            for (y = 0; y < h; y++) {
+                for (x = w * bpp; x < scan; x++)
+                    assert_int_equal(img[y * scan + x], 0xEE);
+                for (x = 0; x < w; x++) {
+                    const unsigned char *p = img + y * scan + x * bpp;
+                    int r = 0, g = 0, b = 0, a = -1;
+                    switch (types[t]) {
+                    case VP_ALPHA: a = p[0]; break;
+                    case VP_LUMINANCE: r = g = b = p[0]; break;
+                    case VP_LUMINANCEA: r = g = b = p[0]; a = p[1]; break;
+                    case VP_RGB: r = p[0]; g = p[1]; b = p[2]; break;
+                    case VP_RGBA: r = p[0]; g = p[1]; b = p[2]; a = p[3];
+                        break;
+                    case VP_BGR: b = p[0]; g = p[1]; r = p[2]; break;
+                    case VP_ABGR: a = p[0]; b = p[1]; g = p[2]; r = p[3];
+                        break;
+                    }
+                    if (t == 0) {
+                        alpha[y * w + x] = (unsigned char)a;
+                    } else if (t == 1) {
+                        lum[y * w + x] = (unsigned char)r;
+                    } else {
+                        if (a >= 0)
+                            assert_int_equal(a, alpha[y * w + x]);
+                        assert_int_equal(r, lum[y * w + x]);
+                    }
+                    (void)g; (void)b;
+                }
+            }
+        }
+        /* something was drawn */
+        {
+            int nz = 0;
+            for (x = 0; x < 48 * 40; x++) nz += alpha[x] != 0;
+            assert_true(nz > 100);
+        }
+        vpDestroyContext(s.vpc);
+    }
+}
+
+/* Early ray termination skips work: fewer composites as the threshold
+ * falls, and the image changes only where pixels were nearly opaque. */
+static void test_early_termination_saves_work(void **state)
+{
+    static scene s;
+    long long c100, c50;
+    (void)state;
+    make_scene(&s, 1, 1, 0.0);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    set_view(s.vpc, 30, -15);
+    assert_int_equal(vpSetd(s.vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    c100 = s.vpc->stereo_left_composites;
+    assert_int_equal(vpSetd(s.vpc, VP_MAX_RAY_OPACITY, 0.5), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    c50 = s.vpc->stereo_left_composites;
+    print_message("# composites at ERT 1.0: %lld, at 0.5: %lld\n", c100, c50);
+    assert_true(c50 < c100);
+    vpDestroyContext(s.vpc);
+}
+
+static void test_timers_and_errors(void **state)
+{
+    static scene s;
+    int t, i;
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    /* no image yet */
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpGetError(s.vpc), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_RGB),
+                     VPERROR_BAD_SIZE);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, 4999),
+                     VPERROR_BAD_OPTION);
+    /* RGB output needs three channels */
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 192, VP_RGB), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_BAD_OPTION);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    for (t = 0; t < VPTIMER_COUNT; t++)
+        assert_int_equal(vpClearTimer(s.vpc, t), VP_OK);
+    assert_int_equal(vpGetTimer(s.vpc, VPTIMER_COUNT, &i), VPERROR_BAD_OPTION);
+    assert_int_equal(vpClearTimer(s.vpc, -1), VPERROR_BAD_OPTION);
+    vpGetError(s.vpc);
+    set_view(s.vpc, 30, -15);
+    for (i = 0; i < 20; i++)
+        assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    assert_int_equal(vpGetTimer(s.vpc, VPTIMER_RENDER, &t), VP_OK);
+    assert_true(t > 0);
+    {
+        int comp, warp;
+        assert_int_equal(vpGetTimer(s.vpc, VPTIMER_COMPOSITE, &comp), VP_OK);
+        assert_int_equal(vpGetTimer(s.vpc, VPTIMER_WARP, &warp), VP_OK);
+        assert_true(comp + warp <= t + 20);
+    }
+    /* a perspective matrix is refused */
+    {
+        vpMatrix4 m;
+        vpIdentity4(m);
+        m[3][2] = 0.5;
+        assert_int_equal(vpCurrentMatrix(s.vpc, VP_VIEW), VP_OK);
+        assert_int_equal(vpSetMatrix(s.vpc, m), VP_OK);
+        assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_BAD_OPTION);
+        vpIdentity4(m);
+        assert_int_equal(vpSetMatrix(s.vpc, m), VP_OK);
+        assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    }
+    /* a disabled axis copy cannot be rendered from */
+    assert_int_equal(vpEnable(s.vpc, VP_VIEW_Z_AXIS, 0), VP_OK);
+    set_view(s.vpc, 0, 0);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_BAD_VOLUME);
+    assert_int_equal(vpSeti(s.vpc, VP_AXIS_OVERRIDE, VP_X_AXIS), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_SINGULAR);
+    assert_int_equal(vpSeti(s.vpc, VP_AXIS_OVERRIDE, VP_NO_AXIS), VP_OK);
+    assert_int_equal(vpEnable(s.vpc, VP_VIEW_Z_AXIS, 1), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    /* only the copy the view needs was built */
+    {
+        int xs, ys, zs;
+        assert_int_equal(vpGeti(s.vpc, VP_VIEW_X_SIZE, &xs), VP_OK);
+        assert_int_equal(vpGeti(s.vpc, VP_VIEW_Y_SIZE, &ys), VP_OK);
+        assert_int_equal(vpGeti(s.vpc, VP_VIEW_Z_SIZE, &zs), VP_OK);
+        print_message("# copies: x %d y %d z %d bytes\n", xs, ys, zs);
+        assert_true(zs > 0);
+    }
+    vpDestroyContext(s.vpc);
+}
+
+/* A shade callback gives the same image as the lookup table it mimics. */
+static const float *cb_table;
+static void gray_cb(void *voxel, float *out, void *client)
+{
+    uint16_t n;
+    (void)client;
+    memcpy(&n, voxel, 2);
+    *out = cb_table[n];
+}
+
+static void test_callback_shader(void **state)
+{
+    static scene s;
+    static unsigned char img1[64 * 64];
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    assert_int_equal(vpSetImage(s.vpc, img1, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    set_view(s.vpc, 130, -15);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    cb_table = s.shade;
+    assert_int_equal(vpSetCallback(s.vpc, VP_GRAY_SHADE_FUNC, (void *)gray_cb),
+                     VP_OK);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    assert_memory_equal(img1, s.image, 64 * 64);
+    vpDestroyContext(s.vpc);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_kernel_gray_one_material),
+        cmocka_unit_test(test_kernel_gray_materials),
+        cmocka_unit_test(test_kernel_rgb),
+        cmocka_unit_test(test_warp_against_reference),
+        cmocka_unit_test(test_pixel_types),
+        cmocka_unit_test(test_early_termination_saves_work),
+        cmocka_unit_test(test_timers_and_errors),
+        cmocka_unit_test(test_callback_shader),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

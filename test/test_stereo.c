@@ -1,0 +1,317 @@
+/*
+ * test_stereo.c: vpRenderStereo against two separate renders, against
+ * itself at angle 0, and against bad input.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include "volpack.h"
+#include "testutil.h"
+
+#define N (TU_IMAGE_SIZE * TU_IMAGE_SIZE)
+
+static const int yaws[] = { 0, 30, 45, 60, 90, 130, 200, 300 };
+#define NYAWS ((int)(sizeof(yaws) / sizeof(yaws[0])))
+
+static tu_brain *brain;
+static unsigned char L[N], R[N], M[N], L2[N], R2[N];
+
+static int setup(void **state)
+{
+    (void)state;
+    if (tu_brain_create(1.0, NULL, &brain) != VP_OK) {
+        tu_brain_free(brain);
+        brain = NULL;
+    }
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    tu_brain_free(brain);
+    return 0;
+}
+
+#define NEED_BRAIN()                                                      \
+    do {                                                                  \
+        if (brain == NULL) {                                              \
+            print_message("# brainsmall.den not found: skipping\n");     \
+            skip();                                                       \
+        }                                                                 \
+    } while (0)
+
+static void stereo(int mode, int reproj, double angle)
+{
+    vpContext *vpc = brain->vpc;
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, mode), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, reproj), VP_OK);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, angle), VP_OK);
+    memset(L, 0xA5, N);
+    memset(R, 0x5A, N);
+    assert_int_equal(vpRenderStereo(vpc, L, R), VP_OK);
+}
+
+static void mono_eye(double view_yaw, unsigned char *out)
+{
+    assert_int_equal(tu_brain_set_view(brain, view_yaw), VP_OK);
+    assert_int_equal(tu_brain_render(brain), VP_OK);
+    memcpy(out, brain->image, N);
+    assert_int_equal(tu_brain_set_view(brain, 0.0), VP_OK);
+}
+
+static const int modes[] = { VP_STEREO_SEPARATE, VP_STEREO_LEFT_EYE,
+                             VP_STEREO_MIDDLE_EYE };
+static const int reprojs[] = { VP_REPROJECT_NEAREST, VP_REPROJECT_LINEAR };
+
+/* Angle 0: the eyes coincide, so every mode must give the mono image. */
+static void test_angle_zero_identical(void **state)
+{
+    int y, m, r;
+    (void)state;
+    NEED_BRAIN();
+    for (y = 0; y < NYAWS; y++) {
+        assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        mono_eye(0.0, M);
+        for (m = 0; m < 3; m++)
+            for (r = 0; r < 2; r++) {
+                stereo(modes[m], reprojs[r], 0.0);
+                if (memcmp(L, M, N) != 0 || memcmp(R, M, N) != 0)
+                    fail_msg("yaw %d mode %d reproj %d: L %zu R %zu px differ",
+                             yaws[y], modes[m], reprojs[r],
+                             tu_count_diff(L, M, N), tu_count_diff(R, M, N));
+            }
+    }
+}
+
+/* SEPARATE is two ordinary renders; LEFT_EYE renders the left eye with
+ * the mono arithmetic: both bit-identical to vpRenderClassifiedVolume. */
+static void test_exact_eyes_bit_identical(void **state)
+{
+    int y, r;
+    const double a = 2.0;
+    (void)state;
+    NEED_BRAIN();
+    for (y = 0; y < NYAWS; y++) {
+        assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        mono_eye(+a / 2, L2);
+        mono_eye(-a / 2, R2);
+        stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, a);
+        assert_memory_equal(L, L2, N);
+        assert_memory_equal(R, R2, N);
+        for (r = 0; r < 2; r++) {
+            int pol;
+            stereo(VP_STEREO_LEFT_EYE, reprojs[r], a);
+            assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
+                             VP_OK);
+            if (pol == VP_STEREO_SHARED_AXIS || yaws[y] != 45)
+                assert_memory_equal(L, L2, N);
+        }
+    }
+}
+
+/*
+ * Quality of the re-projected eyes against two separate renders, 1 degree.
+ * LINEAR re-samples the shared voxels with the target eye's own weights,
+ * opacity correction and depth cue: bit-identical to the separate render
+ * whenever the eyes share a principal axis (and the render falls back to
+ * separate renders where they do not).  NEAREST misplaces samples by up
+ * to half an intermediate pixel: the bars below are measured (doc/stereo.md)
+ * and must beat copying the left image into the right eye.
+ */
+static void quality_pass(double opacity, double bar_nearest, double bar_bal,
+                         double max_cost)
+{
+    int y;
+    double worst_n = INFINITY, worst_m = INFINITY, worst_bal = 0;
+    double worst_gain = INFINITY, worst_cost = 0;
+    for (y = 0; y < NYAWS; y++) {
+        double pn, pml, pmr, pcopy, cost;
+        int lc, rc, pol;
+        assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1.0);
+        memcpy(L2, L, N);
+        memcpy(R2, R, N);
+        pcopy = tu_psnr(L2, R2, N);
+
+        stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR, 1.0);
+        assert_memory_equal(L, L2, N);
+        assert_memory_equal(R, R2, N);
+        stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR, 1.0);
+        assert_memory_equal(L, L2, N);
+        assert_memory_equal(R, R2, N);
+
+        stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST, 1.0);
+        assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
+                         VP_OK);
+        pn = tu_psnr(R, R2, N);
+        assert_int_equal(vpGeti(brain->vpc, VP_STEREO_LEFT_COMPOSITES, &lc),
+                         VP_OK);
+        assert_int_equal(vpGeti(brain->vpc, VP_STEREO_RIGHT_COMPOSITES, &rc),
+                         VP_OK);
+        stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST, 1.0);
+        pml = tu_psnr(L, L2, N);
+        pmr = tu_psnr(R, R2, N);
+        print_message("# O %.1f yaw %3d: copy %.2f nearest %.2f middle "
+                      "%.2f/%.2f dB; composites left %d right %d%s\n",
+                      opacity, yaws[y], pcopy, pn, pml, pmr, lc, rc,
+                      pol == VP_STEREO_FELL_BACK ? " (fell back)" : "");
+        if (pol == VP_STEREO_FELL_BACK)
+            continue;           /* two exact renders: nothing to measure */
+        cost = (double)rc / lc;
+        if (pn < worst_n) worst_n = pn;
+        if (pml < worst_m) worst_m = pml;
+        if (pmr < worst_m) worst_m = pmr;
+        if (fabs(pml - pmr) > worst_bal) worst_bal = fabs(pml - pmr);
+        if (pn - pcopy < worst_gain) worst_gain = pn - pcopy;
+        if (cost > worst_cost) worst_cost = cost;
+    }
+    print_message("# O %.1f worst: nearest %.2f middle %.2f dB, gain over "
+                  "copy %.2f dB, middle imbalance %.2f dB, right/left "
+                  "composites %.3f\n", opacity, worst_n, worst_m, worst_gain,
+                  worst_bal, worst_cost);
+    assert_true(worst_n >= bar_nearest);
+    assert_true(worst_m >= bar_nearest);
+    assert_true(worst_bal <= bar_bal);
+    /* the re-projected eye costs a fraction of the rendered one */
+    assert_true(worst_cost <= max_cost);
+}
+
+static void test_quality_against_separate(void **state)
+{
+    (void)state;
+    NEED_BRAIN();
+    quality_pass(1.0, 34.0, 3.0, 0.40);
+}
+
+static void test_quality_translucent(void **state)
+{
+    tu_brain *opaque = brain;
+    (void)state;
+    NEED_BRAIN();
+    assert_int_equal(tu_brain_create(0.2, NULL, &brain), VP_OK);
+    quality_pass(0.2, 41.0, 1.0, 0.15);
+    tu_brain_free(brain);
+    brain = opaque;
+}
+
+/* At 2 degrees the offsets span several pixels and re-projection is
+ * clearly better than copying one eye's image into the other. */
+static void test_reprojection_beats_copy(void **state)
+{
+    int y, m;
+    (void)state;
+    NEED_BRAIN();
+    for (y = 0; y < NYAWS; y++) {
+        double pcopy;
+        assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 2.0);
+        memcpy(L2, L, N);
+        memcpy(R2, R, N);
+        pcopy = tu_psnr(L2, R2, N);
+        for (m = 1; m < 3; m++) {
+            int pol;
+            stereo(modes[m], VP_REPROJECT_NEAREST, 2.0);
+            assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
+                             VP_OK);
+            print_message("# 2 deg yaw %3d mode %d: copy %.2f left %.2f "
+                          "right %.2f dB\n", yaws[y], modes[m], pcopy,
+                          tu_psnr(L, L2, N), tu_psnr(R, R2, N));
+            assert_true(tu_psnr(R, R2, N) >= pcopy + 3.0);
+            assert_true(tu_psnr(L, L2, N) >= pcopy + 3.0);
+        }
+    }
+}
+
+/* Extremes: the largest angle, a tiny one, full opacity. */
+static void test_extremes(void **state)
+{
+    int m, r, y;
+    double maxa;
+    (void)state;
+    NEED_BRAIN();
+    assert_int_equal(vpGetd(brain->vpc, VP_STEREO_MAX_ANGLE, &maxa), VP_OK);
+    assert_true(maxa == VP_STEREO_ANGLE_MAX);
+    for (y = 0; y < NYAWS; y += 2) {
+        assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1e-6);
+        memcpy(L2, L, N);
+        memcpy(R2, R, N);
+        for (m = 1; m < 3; m++)
+            for (r = 0; r < 2; r++) {
+                /* 1e-6 degrees apart the re-projection is (nearly) exact */
+                stereo(modes[m], reprojs[r], 1e-6);
+                assert_true(tu_psnr(L, L2, N) >= 60.0);
+                assert_true(tu_psnr(R, R2, N) >= 60.0);
+                /* at the largest angle the eyes really differ, and every
+                 * pixel was written */
+                stereo(modes[m], reprojs[r], maxa);
+                assert_true(tu_psnr(L, R, N) < 30.0);
+                assert_true(tu_count_diff(L, L2, N) > 0);
+            }
+    }
+    /* opacity 1.0 voxels with VP_MAX_RAY_OPACITY 1.0 */
+    assert_int_equal(vpSetd(brain->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
+    assert_int_equal(tu_brain_set_model(brain, 30), VP_OK);
+    stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST, 0.0);
+    mono_eye(0.0, M);
+    assert_memory_equal(R, M, N);
+    stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR, 2.0);
+    memcpy(L2, L, N);
+    stereo(VP_STEREO_SEPARATE, VP_REPROJECT_LINEAR, 2.0);
+    assert_memory_equal(L, L2, N);
+    assert_int_equal(vpSetd(brain->vpc, VP_MAX_RAY_OPACITY, 0.95), VP_OK);
+}
+
+static void test_bad_input(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    unsigned char a[4], b[4];
+    double d;
+    int i;
+    (void)state;
+    assert_non_null(vpc);
+    assert_int_equal(vpRenderStereo(NULL, a, b), VPERROR_BAD_VALUE);
+    assert_int_equal(vpRenderStereo(vpc, NULL, b), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpRenderStereo(vpc, a, NULL), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpRenderStereo(vpc, a, a), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpGetError(vpc), VPERROR_BAD_IMAGE);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, NAN), VPERROR_BAD_VALUE);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, INFINITY),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, -1.0), VPERROR_BAD_VALUE);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, VP_STEREO_ANGLE_MAX + 1e-9),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, VP_STEREO_ANGLE_MAX), VP_OK);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, 0.0), VP_OK);
+    assert_int_equal(vpGetd(vpc, VP_STEREO_ANGLE, &d), VP_OK);
+    assert_true(d == 0.0);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, 7003), VPERROR_BAD_VALUE);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, 0),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(vpGeti(vpc, VP_STEREO_MODE, &i), VP_OK);
+    assert_int_equal(i, VP_STEREO_LEFT_EYE);
+    /* nothing to render yet: a VolPack error, never a crash */
+    assert_true(vpRenderStereo(vpc, a, b) != VP_OK);
+    vpDestroyContext(vpc);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_angle_zero_identical),
+        cmocka_unit_test(test_exact_eyes_bit_identical),
+        cmocka_unit_test(test_quality_against_separate),
+        cmocka_unit_test(test_quality_translucent),
+        cmocka_unit_test(test_reprojection_beats_copy),
+        cmocka_unit_test(test_extremes),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,528 @@
+/*
+ * testutil.c: helpers shared by the volpack-stereo tests (see testutil.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "testutil.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* ------------------------------------------------------------------ */
+/* PGM                                                                  */
+/* ------------------------------------------------------------------ */
+
+/* Reads one header integer, skipping white space and '#' comments. */
+static int pgm_int(FILE *fp, int *value)
+{
+    int c, v = 0, digits = 0;
+
+    for (;;) {
+        c = getc(fp);
+        if (c == '#') {
+            while (c != '\n' && c != EOF)
+                c = getc(fp);
+        } else if (c == EOF || !isspace(c)) {
+            break;
+        }
+    }
+    while (c != EOF && isdigit(c)) {
+        if (v > 100000000)
+            return -1;
+        v = v * 10 + (c - '0');
+        digits++;
+        c = getc(fp);
+    }
+    if (digits == 0)
+        return -1;
+    /* exactly one white-space byte ends the header's last number */
+    if (c != EOF && !isspace(c))
+        return -1;
+    *value = v;
+    return 0;
+}
+
+int tu_read_pgm(const char *path, tu_image *img)
+{
+    FILE *fp;
+    int w, h, maxval;
+    size_t n;
+
+    img->width = img->height = 0;
+    img->pix = NULL;
+    fp = fopen(path, "rb");
+    if (fp == NULL)
+        return -1;
+    if (getc(fp) != 'P' || getc(fp) != '5' || pgm_int(fp, &w) ||
+        pgm_int(fp, &h) || pgm_int(fp, &maxval) || w <= 0 || h <= 0 ||
+        maxval <= 0 || maxval > 255) {
+        fclose(fp);
+        return -2;
+    }
+    n = (size_t)w * (size_t)h;
+    img->pix = malloc(n);
+    if (img->pix == NULL || fread(img->pix, 1, n, fp) != n) {
+        free(img->pix);
+        img->pix = NULL;
+        fclose(fp);
+        return -2;
+    }
+    fclose(fp);
+    img->width = w;
+    img->height = h;
+    return 0;
+}
+
+int tu_write_pgm(const char *path, const unsigned char *pix, int width,
+                 int height)
+{
+    FILE *fp = fopen(path, "wb");
+    size_t n = (size_t)width * (size_t)height;
+    int ok;
+
+    if (fp == NULL)
+        return -1;
+    ok = fprintf(fp, "P5\n%d %d\n255\n", width, height) > 0 &&
+         fwrite(pix, 1, n, fp) == n;
+    if (fclose(fp) != 0)
+        ok = 0;
+    return ok ? 0 : -1;
+}
+
+void tu_image_free(tu_image *img)
+{
+    if (img != NULL) {
+        free(img->pix);
+        img->pix = NULL;
+        img->width = img->height = 0;
+    }
+}
+
+/* ------------------------------------------------------------------ */
+/* metrics                                                              */
+/* ------------------------------------------------------------------ */
+
+double tu_psnr(const unsigned char *a, const unsigned char *b, size_t n)
+{
+    double sse = 0.0, mse;
+    size_t i;
+
+    for (i = 0; i < n; i++) {
+        double d = (double)a[i] - (double)b[i];
+        sse += d * d;
+    }
+    if (sse == 0.0 || n == 0)
+        return INFINITY;
+    mse = sse / (double)n;
+    return 10.0 * log10(255.0 * 255.0 / mse);
+}
+
+int tu_max_abs_error(const unsigned char *a, const unsigned char *b,
+                     size_t n)
+{
+    int m = 0;
+    size_t i;
+
+    for (i = 0; i < n; i++) {
+        int d = abs((int)a[i] - (int)b[i]);
+        if (d > m)
+            m = d;
+    }
+    return m;
+}
+
+size_t tu_count_diff(const unsigned char *a, const unsigned char *b,
+                     size_t n)
+{
+    size_t i, c = 0;
+
+    for (i = 0; i < n; i++)
+        c += a[i] != b[i];
+    return c;
+}
+
+double tu_mean(const unsigned char *a, size_t n)
+{
+    double s = 0.0;
+    size_t i;
+
+    if (n == 0)
+        return 0.0;
+    for (i = 0; i < n; i++)
+        s += a[i];
+    return s / (double)n;
+}
+
+#define SSIM_R 5   /* 11x11 window */
+
+double tu_ssim(const unsigned char *a, const unsigned char *b, int width,
+               int height)
+{
+    const double c1 = (0.01 * 255.0) * (0.01 * 255.0);
+    const double c2 = (0.03 * 255.0) * (0.03 * 255.0);
+    double g[2 * SSIM_R + 1], gsum = 0.0, total = 0.0;
+    long count = 0;
+    int x, y, i, j;
+
+    for (i = -SSIM_R; i <= SSIM_R; i++) {
+        g[i + SSIM_R] = exp(-(double)(i * i) / (2.0 * 1.5 * 1.5));
+        gsum += g[i + SSIM_R];
+    }
+    for (i = 0; i <= 2 * SSIM_R; i++)
+        g[i] /= gsum;
+
+    if (width < 2 * SSIM_R + 1 || height < 2 * SSIM_R + 1) {
+        /* too small for a window: one global window */
+        double ma = tu_mean(a, (size_t)width * height);
+        double mb = tu_mean(b, (size_t)width * height);
+        double va = 0, vb = 0, cov = 0;
+        size_t n = (size_t)width * height, k;
+        if (n == 0)
+            return 1.0;
+        for (k = 0; k < n; k++) {
+            va += (a[k] - ma) * (a[k] - ma);
+            vb += (b[k] - mb) * (b[k] - mb);
+            cov += (a[k] - ma) * (b[k] - mb);
+        }
+        va /= n; vb /= n; cov /= n;
+        return ((2 * ma * mb + c1) * (2 * cov + c2)) /
+               ((ma * ma + mb * mb + c1) * (va + vb + c2));
+    }
+
+    for (y = SSIM_R; y < height - SSIM_R; y++) {
+        for (x = SSIM_R; x < width - SSIM_R; x++) {
+            double ma = 0, mb = 0, saa = 0, sbb = 0, sab = 0;
+            double va, vb, cov;
+            for (j = -SSIM_R; j <= SSIM_R; j++) {
+                const unsigned char *ra = a + (size_t)(y + j) * width + x;
+                const unsigned char *rb = b + (size_t)(y + j) * width + x;
+                double gj = g[j + SSIM_R];
+                for (i = -SSIM_R; i <= SSIM_R; i++) {
+                    double w = gj * g[i + SSIM_R];
+                    double pa = ra[i], pb = rb[i];
+                    ma += w * pa;
+                    mb += w * pb;
+                    saa += w * pa * pa;
+                    sbb += w * pb * pb;
+                    sab += w * pa * pb;
+                }
+            }
+            va = saa - ma * ma;
+            vb = sbb - mb * mb;
+            cov = sab - ma * mb;
+            total += ((2 * ma * mb + c1) * (2 * cov + c2)) /
+                     ((ma * ma + mb * mb + c1) * (va + vb + c2));
+            count++;
+        }
+    }
+    return total / (double)count;
+}
+
+/* ------------------------------------------------------------------ */
+/* folders                                                              */
+/* ------------------------------------------------------------------ */
+
+static int is_dir(const char *path)
+{
+    struct stat st;
+    return path != NULL && path[0] != '\0' && stat(path, &st) == 0 &&
+           S_ISDIR(st.st_mode);
+}
+
+int tu_file_exists(const char *path)
+{
+    struct stat st;
+    return path != NULL && stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static char *str_join(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    char *s = malloc(la + lb + 2);
+
+    if (s == NULL)
+        return NULL;
+    memcpy(s, a, la);
+    s[la] = '/';
+    memcpy(s + la + 1, b, lb + 1);
+    return s;
+}
+
+const char *tu_shared_dir(void)
+{
+    static char buf[4096];
+    const char *env = getenv("VOLPACK_SHARED");
+
+    if (env != NULL && env[0] != '\0') {
+        /* an explicit setting wins, even if it is wrong */
+        if (!is_dir(env))
+            return NULL;
+        snprintf(buf, sizeof(buf), "%s", env);
+        return buf;
+    }
+#ifdef VP_TOP_SRCDIR
+    snprintf(buf, sizeof(buf), "%s/../shared", VP_TOP_SRCDIR);
+    if (is_dir(buf))
+        return buf;
+#endif
+    /* the test harness also exports the source tree at run time */
+    env = getenv("VP_TOP_SRCDIR");
+    if (env != NULL && env[0] != '\0') {
+        snprintf(buf, sizeof(buf), "%s/../shared", env);
+        if (is_dir(buf))
+            return buf;
+    }
+    snprintf(buf, sizeof(buf), "../shared");
+    if (is_dir(buf))
+        return buf;
+    return NULL;
+}
+
+char *tu_shared_path(const char *rel)
+{
+    const char *dir = tu_shared_dir();
+    return dir == NULL ? NULL : str_join(dir, rel);
+}
+
+const char *tu_outdir(void)
+{
+    const char *env = getenv("VP_TEST_OUTDIR");
+    return (env != NULL && env[0] != '\0') ? env : ".";
+}
+
+char *tu_out_path(const char *name)
+{
+    return str_join(tu_outdir(), name);
+}
+
+int tu_keep_outputs(void)
+{
+    const char *env = getenv("VP_TEST_KEEP");
+    return env != NULL && env[0] != '\0' && strcmp(env, "0") != 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* brainsmall                                                           */
+/* ------------------------------------------------------------------ */
+
+unsigned char *tu_load_den(const char *path)
+{
+    const size_t n = (size_t)TU_BRAIN_XLEN * TU_BRAIN_YLEN * TU_BRAIN_ZLEN;
+    unsigned char *data;
+    FILE *fp = fopen(path, "rb");
+
+    if (fp == NULL)
+        return NULL;
+    data = malloc(n);
+    if (data == NULL || fseek(fp, TU_BRAIN_HEADER, SEEK_SET) != 0 ||
+        fread(data, 1, n, fp) != n) {
+        free(data);
+        fclose(fp);
+        return NULL;
+    }
+    fclose(fp);
+    return data;
+}
+
+const char *tu_error_name(vpResult code)
+{
+    static char buf[160];
+    static const char *names[] = {
+        "VPERROR_LIMIT_EXCEEDED", "VPERROR_SINGULAR", "VPERROR_IO",
+        "VPERROR_BAD_SIZE", "VPERROR_BAD_IMAGE", "VPERROR_BAD_SHADER",
+        "VPERROR_BAD_CLASSIFIER", "VPERROR_BAD_VOLUME", "VPERROR_BAD_VOXEL",
+        "VPERROR_BAD_OPTION", "VPERROR_BAD_VALUE", "VPERROR_BAD_FILE",
+        "VPERROR_BAD_SHADOW", "VPERROR_NO_MEMORY",
+        "VPERROR_NOT_IMPLEMENTED"
+    };
+    const char *name = "?";
+    const char *str = vpGetErrorString(code);
+
+    if (code == VP_OK)
+        name = "VP_OK";
+    else if (code >= 1000 && code <= 1014)
+        name = names[code - 1000];
+    snprintf(buf, sizeof(buf), "%s (%u: %s)", name, code,
+             str != NULL ? str : "no string");
+    return buf;
+}
+
+#define TRY(call)                                                   \
+    do {                                                            \
+        vpResult r_ = (call);                                       \
+        if (r_ != VP_OK) {                                          \
+            snprintf(b->step, sizeof(b->step), "%s", #call);        \
+            return (int)r_;                                         \
+        }                                                           \
+    } while (0)
+
+static int brain_build(tu_brain *b)
+{
+    static int density_x[3] = { 0, 24, 255 };
+    static int gradient_x[4] = { 0, 5, 20, 221 };
+    float density_y[3], gradient_y[4] = { 0.0f, 0.0f, 1.0f, 1.0f };
+    const int bpv = (int)sizeof(tu_voxel);
+    const int n = TU_BRAIN_XLEN * TU_BRAIN_YLEN * TU_BRAIN_ZLEN;
+    vpContext *vpc = b->vpc;
+
+    density_y[0] = 0.0f;
+    density_y[1] = (float)b->opacity;
+    density_y[2] = (float)b->opacity;
+
+    /* the volume: 4-byte voxels {normal, density, gradient} */
+    TRY(vpSetVolumeSize(vpc, TU_BRAIN_XLEN, TU_BRAIN_YLEN, TU_BRAIN_ZLEN));
+    TRY(vpSetVoxelSize(vpc, bpv, 3, 2, 2));
+    TRY(vpSetVoxelField(vpc, 0, (int)sizeof(short),
+                        vpFieldOffset(b->voxels, normal), VP_NORM_MAX));
+    TRY(vpSetVoxelField(vpc, 1, 1, vpFieldOffset(b->voxels, density), 255));
+    TRY(vpSetVoxelField(vpc, 2, 1, vpFieldOffset(b->voxels, gradient),
+                        VP_GRAD_MAX));
+    TRY(vpSetRawVoxels(vpc, b->voxels, b->voxels_size, bpv,
+                       TU_BRAIN_XLEN * bpv,
+                       TU_BRAIN_XLEN * TU_BRAIN_YLEN * bpv));
+    TRY(vpVolumeNormals(vpc, b->scalars, n, 1, 2, 0));
+
+    /* classification */
+    TRY(vpRamp(b->density_ramp, (int)sizeof(float), 3, density_x,
+               density_y));
+    TRY(vpSetClassifierTable(vpc, 0, 1, b->density_ramp,
+                             (int)sizeof(b->density_ramp)));
+    TRY(vpRamp(b->gradient_ramp, (int)sizeof(float), 4, gradient_x,
+               gradient_y));
+    TRY(vpSetClassifierTable(vpc, 1, 2, b->gradient_ramp,
+                             (int)sizeof(b->gradient_ramp)));
+    TRY(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * b->opacity));
+    TRY(vpClassifyVolume(vpc));
+
+    /* shading (MODEL is identity here, as in rendervolume.c, so the light
+       direction is stored untransformed) */
+    TRY(vpSetLookupShader(vpc, 1, 1, 0, b->shade_table,
+                          (int)sizeof(b->shade_table), 0, NULL, 0));
+    TRY(vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES,
+                      0.18, 0.18, 0.18));
+    TRY(vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES,
+                      0.35, 0.35, 0.35));
+    TRY(vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES,
+                      0.39, 0.39, 0.39));
+    TRY(vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
+                      10.0, 0.0, 0.0));
+    TRY(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
+    TRY(vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
+    TRY(vpEnable(vpc, VP_LIGHT0, 1));
+    TRY(vpSetDepthCueing(vpc, 1.4, 1.5));
+    TRY(vpEnable(vpc, VP_DEPTH_CUE, 1));
+
+    /* view */
+    TRY(vpSeti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
+    TRY(vpCurrentMatrix(vpc, VP_PROJECT));
+    TRY(vpIdentityMatrix(vpc));
+    TRY(vpWindow(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
+    TRY(vpCurrentMatrix(vpc, VP_VIEW));
+    TRY(vpIdentityMatrix(vpc));
+    TRY(vpCurrentMatrix(vpc, VP_MODEL));
+    TRY(vpIdentityMatrix(vpc));
+
+    /* image */
+    TRY(vpSetImage(vpc, b->image, TU_IMAGE_SIZE, TU_IMAGE_SIZE,
+                   TU_IMAGE_SIZE, VP_LUMINANCE));
+    TRY(vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.95));
+    return VP_OK;
+}
+
+int tu_brain_create(double opacity, const char *den_path, tu_brain **out)
+{
+    tu_brain *b;
+    char *path = NULL;
+    const size_t n = (size_t)TU_BRAIN_XLEN * TU_BRAIN_YLEN * TU_BRAIN_ZLEN;
+
+    *out = NULL;
+    if (den_path == NULL) {
+        path = tu_shared_path("data/brainsmall.den");
+        if (path == NULL)
+            return -1;
+        den_path = path;
+    }
+    b = calloc(1, sizeof(*b));
+    if (b == NULL) {
+        free(path);
+        return -1;
+    }
+    b->opacity = opacity;
+    b->scalars = tu_load_den(den_path);
+    free(path);
+    if (b->scalars == NULL) {
+        free(b);
+        return -1;
+    }
+    b->voxels_size = (int)(n * sizeof(tu_voxel));
+    b->voxels = calloc(n, sizeof(tu_voxel));
+    b->vpc = vpCreateContext();
+    *out = b;
+    if (b->voxels == NULL || b->vpc == NULL) {
+        snprintf(b->step, sizeof(b->step), "%s",
+                 b->vpc == NULL ? "vpCreateContext()" : "calloc(voxels)");
+        return VPERROR_NO_MEMORY;
+    }
+    return brain_build(b);
+}
+
+vpResult tu_brain_set_model(tu_brain *b, double yaw_degrees)
+{
+    vpResult r;
+
+    if ((r = vpCurrentMatrix(b->vpc, VP_MODEL)) != VP_OK ||
+        (r = vpIdentityMatrix(b->vpc)) != VP_OK ||
+        (r = vpRotate(b->vpc, VP_Y_AXIS, yaw_degrees)) != VP_OK ||
+        (r = vpRotate(b->vpc, VP_X_AXIS, -15.0)) != VP_OK) {
+        snprintf(b->step, sizeof(b->step), "setting MODEL (yaw %g)",
+                 yaw_degrees);
+        return r;
+    }
+    if ((r = vpShadeTable(b->vpc)) != VP_OK)
+        snprintf(b->step, sizeof(b->step), "vpShadeTable (yaw %g)",
+                 yaw_degrees);
+    return r;
+}
+
+vpResult tu_brain_set_view(tu_brain *b, double view_yaw_degrees)
+{
+    vpResult r;
+
+    if ((r = vpCurrentMatrix(b->vpc, VP_VIEW)) == VP_OK &&
+        (r = vpIdentityMatrix(b->vpc)) == VP_OK && view_yaw_degrees != 0.0)
+        r = vpRotate(b->vpc, VP_Y_AXIS, view_yaw_degrees);
+    if (r == VP_OK)
+        r = vpCurrentMatrix(b->vpc, VP_MODEL);
+    if (r != VP_OK)
+        snprintf(b->step, sizeof(b->step), "setting VIEW (%g)",
+                 view_yaw_degrees);
+    return r;
+}
+
+vpResult tu_brain_render(tu_brain *b)
+{
+    vpResult r;
+
+    /* VolPack writes every pixel (background included): a sentinel makes
+       a renderer that leaves pixels alone fail the comparisons */
+    memset(b->image, 0xA5, sizeof(b->image));
+    r = vpRenderClassifiedVolume(b->vpc);
+    if (r != VP_OK)
+        snprintf(b->step, sizeof(b->step), "vpRenderClassifiedVolume");
+    return r;
+}
+
+void tu_brain_free(tu_brain *b)
+{
+    if (b == NULL)
+        return;
+    if (b->vpc != NULL)
+        vpDestroyContext(b->vpc);
+    free(b->voxels);
+    free(b->scalars);
+    free(b);
+}

@@ -1,0 +1,149 @@
+/*
+ * testutil.h: helpers shared by the volpack-stereo tests.
+ *
+ *  - 8-bit binary PGM (P5) reading and writing;
+ *  - image metrics: PSNR, maximum absolute error, mean, SSIM;
+ *  - locating the shared reference folder and the test output folder;
+ *  - loading brainsmall.den and building the exact brainsmall pipeline
+ *    VolPack used for the reference images (reference/README.md, "The
+ *    stereo references").
+ *
+ * Environment:
+ *   VOLPACK_SHARED  path of the shared folder (default: VP_TOP_SRCDIR
+ *                   "/../shared", VP_TOP_SRCDIR given with -D at compile
+ *                   time; else $VP_TOP_SRCDIR/../shared at run time; else
+ *                   "../shared" relative to the working dir)
+ *   VP_TEST_OUTDIR  where tests write files (default ".")
+ *   VP_TEST_KEEP    if set (non-empty, not "0"), tests keep their images
+ */
+#ifndef VP_TESTUTIL_H
+#define VP_TESTUTIL_H
+
+#include <stddef.h>
+#include "volpack.h"
+
+/* lets the helpers also build against the real VolPack 1.0 header */
+#ifndef VPERROR_NO_MEMORY
+#define VPERROR_NO_MEMORY 1013
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- images ---- */
+
+typedef struct {
+    int width, height;
+    unsigned char *pix;         /* width*height bytes, row 0 first */
+} tu_image;
+
+/* Reads an 8-bit binary PGM (P5, maxval 1..255, comments allowed).
+ * Returns 0 on success, -1 if the file cannot be opened, -2 if it is not
+ * a valid 8-bit P5 file.  On success img->pix is malloc'd. */
+int tu_read_pgm(const char *path, tu_image *img);
+/* Writes an 8-bit P5 PGM ("P5\n<w> <h>\n255\n" + data).  0 on success. */
+int tu_write_pgm(const char *path, const unsigned char *pix, int width,
+                 int height);
+void tu_image_free(tu_image *img);
+
+/* PSNR in dB (peak 255) over n bytes; INFINITY for identical inputs. */
+double tu_psnr(const unsigned char *a, const unsigned char *b, size_t n);
+/* Largest |a[i] - b[i]|. */
+int tu_max_abs_error(const unsigned char *a, const unsigned char *b,
+                     size_t n);
+/* Number of pixels where a and b differ. */
+size_t tu_count_diff(const unsigned char *a, const unsigned char *b,
+                     size_t n);
+double tu_mean(const unsigned char *a, size_t n);
+/* Mean SSIM of two grey images (Wang et al. 2004: 11x11 Gaussian window,
+ * sigma 1.5, K1 = 0.01, K2 = 0.03, L = 255, windows fully inside the
+ * image).  1.0 for identical images. */
+double tu_ssim(const unsigned char *a, const unsigned char *b, int width,
+               int height);
+
+/* ---- folders ---- */
+
+/* The shared folder (static string), or NULL if it does not exist. */
+const char *tu_shared_dir(void);
+/* malloc'd "<shared>/<rel>", or NULL if the shared folder is missing. */
+char *tu_shared_path(const char *rel);
+int tu_file_exists(const char *path);
+/* The output folder: $VP_TEST_OUTDIR or "." (static string). */
+const char *tu_outdir(void);
+/* malloc'd "<outdir>/<name>". */
+char *tu_out_path(const char *name);
+/* 1 if VP_TEST_KEEP is set to something other than "" or "0". */
+int tu_keep_outputs(void);
+
+/* ---- brainsmall ---- */
+
+#define TU_BRAIN_HEADER 62
+#define TU_BRAIN_XLEN   128
+#define TU_BRAIN_YLEN   128
+#define TU_BRAIN_ZLEN   84
+#define TU_IMAGE_SIZE   256
+
+/* Reads the scalars of a .den file (62-byte header, then xlen*ylen*zlen
+ * bytes, x fastest).  Returns a malloc'd buffer of
+ * TU_BRAIN_XLEN*TU_BRAIN_YLEN*TU_BRAIN_ZLEN bytes, or NULL. */
+unsigned char *tu_load_den(const char *path);
+
+/* The voxel of the VolPack examples (volume.h). */
+typedef struct {
+    short normal;
+    unsigned char density;
+    unsigned char gradient;
+} tu_voxel;
+
+/*
+ * Everything the reference pipeline needs.  The library keeps pointers to
+ * the tables, the voxels and the image, so they live here until
+ * tu_brain_free().
+ */
+typedef struct {
+    vpContext *vpc;
+    double opacity;                         /* O */
+    unsigned char *scalars;                 /* the .den data */
+    tu_voxel *voxels;                       /* 128x128x84 raw voxels */
+    int voxels_size;
+    float density_ramp[256];
+    float gradient_ramp[VP_GRAD_MAX + 1];
+    float shade_table[VP_NORM_MAX + 1];
+    unsigned char image[TU_IMAGE_SIZE * TU_IMAGE_SIZE];
+    char step[256];                         /* the call that failed */
+} tu_brain;
+
+/*
+ * Builds the reference context for opacity O from den_path (NULL: the
+ * shared folder's data/brainsmall.den): 4-byte voxels through
+ * vpVolumeNormals, the density and gradient ramps, VP_MIN_VOXEL_OPACITY
+ * 0.05*O, vpClassifyVolume, lookup shader (1 channel, 1 material), the
+ * material, VP_LIGHT0, depth cueing, VP_MAX_RAY_OPACITY 0.95,
+ * VP_CONCAT_LEFT, PROJECT = identity then vpWindow, a 256x256 LUMINANCE
+ * image.  MODEL and VIEW are identity; call tu_brain_set_model() before
+ * rendering.
+ *
+ * Returns VP_OK with *out set, a VolPack error code (the failing call is
+ * named in (*out)->step and *out is still set, so tu_brain_free() it), or
+ * -1 if the .den file is missing or unreadable (*out is NULL).
+ */
+int tu_brain_create(double opacity, const char *den_path, tu_brain **out);
+/* MODEL = identity, vpRotate(Y, yaw), vpRotate(X, -15); vpShadeTable. */
+vpResult tu_brain_set_model(tu_brain *b, double yaw_degrees);
+/* VIEW = identity (view_yaw == 0) or vpRotate(Y, view_yaw).  The left eye
+ * is +A/2, the right eye -A/2. */
+vpResult tu_brain_set_view(tu_brain *b, double view_yaw_degrees);
+/* vpRenderClassifiedVolume into b->image (pre-filled with 0xA5). */
+vpResult tu_brain_render(tu_brain *b);
+/* Destroys the context and frees all buffers; NULL is fine. */
+void tu_brain_free(tu_brain *b);
+
+/* "VPERROR_BAD_OPTION (1009: ...)": a static buffer. */
+const char *tu_error_name(vpResult code);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* VP_TESTUTIL_H */
