@@ -21,11 +21,6 @@
 #define FORCE_INLINE inline
 #endif
 
-/* From rle.c; vp_internal.h is a fixed contract, so declared here. */
-unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
-                               unsigned opaque);
-vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
-
 vpResult vpSetClassifierTable(vpContext *vpc, int param_num, int param_field,
                               float *table, int table_size)
 {

@@ -218,87 +218,46 @@ static inline void correct(const vpEyeTarget *t, float *a, float *c, int ch)
         c[k] *= r;
 }
 
-static void stereo_both_all(vpStereoTargets *st)
-{
-    size_t n = (size_t)st->width * st->height, i;
-    int e;
-    for (i = 0; i < n; i++) {
-        int all = st->direct ? st->rlnk[i] != 0 : 1;
-        for (e = 0; e < st->count && all; e++)
-            all = st->t[e].done[i];
-        st->both[i] = (uint8_t)all;
-    }
-}
-
-static inline void stereo_both_one(vpStereoTargets *st, size_t i)
-{
-    int all = st->direct ? st->rlnk[i] != 0 : 1, e;
-    for (e = 0; e < st->count && all; e++)
-        all = st->t[e].done[i];
-    st->both[i] = (uint8_t)all;
-}
-
-/* Composite every pending segment of target t onto its pixel. */
+/* Composite every open segment of target t onto its pixel and empty it;
+ * only the columns that received samples are visited. */
 static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
 {
-    const int CH = st->channels, SS = CH + 2, PS = CH + 1;
+    const int CH = st->channels, SS = CH + 1, PS = CH + 1;
     const int TW = t->ib->width, TH = t->ib->height;
     int P, Q, c;
     for (Q = 0; Q < st->height; Q++) {
         const int tq = Q + t->nv;
-        float *sg = t->seg + (size_t)Q * st->width * SS;
-        if (tq < 0 || tq >= TH)
+        float *row = t->seg + (size_t)Q * st->width * SS;
+        if (t->lo[Q] > t->hi[Q])
             continue;
-        for (P = 0; P < st->width; P++, sg += SS) {
+        for (P = t->lo[Q]; P <= t->hi[Q]; P++) {
+            float *sg = row + (size_t)P * SS;
             const int tp = P + t->nu;
-            float a, col[3], *px, tt;
-            size_t ti;
-            if (!(sg[CH] > 0.0f) || tp < 0 || tp >= TW)
+            if (!(sg[CH] > 0.0f))
                 continue;
-            ti = (size_t)tq * TW + tp;
-            if (t->ib->lnk[ti] != 0)
-                continue;
-            a = sg[CH];
-            for (c = 0; c < CH; c++)
-                col[c] = sg[c];
-            if (t->correct)
-                correct(t, &a, col, CH);
-            px = t->ib->pix + ti * PS;
-            tt = 1.0f - px[CH];
-            for (c = 0; c < CH; c++)
-                px[c] += col[c] * tt;
-            px[CH] += a * tt;
-            t->composites++;
-            if (px[CH] >= st->max_opacity)
-                t->ib->lnk[ti] = 1;
-        }
-    }
-}
-
-/* Start new segments at offset (nu,nv): empty, remembering the target
- * pixel's opacity so a segment stops once the pixel would be opaque. */
-static void stereo_reset(vpStereoTargets *st, vpEyeTarget *t)
-{
-    const int CH = st->channels, SS = CH + 2, PS = CH + 1;
-    const int TW = t->ib->width, TH = t->ib->height;
-    int P, Q, c;
-    for (Q = 0; Q < st->height; Q++) {
-        const int tq = Q + t->nv;
-        float *sg = t->seg + (size_t)Q * st->width * SS;
-        uint8_t *dn = t->done + (size_t)Q * st->width;
-        for (P = 0; P < st->width; P++, sg += SS) {
-            const int tp = P + t->nu;
+            if (tq >= 0 && tq < TH && tp >= 0 && tp < TW) {
+                const size_t ti = (size_t)tq * TW + tp;
+                float a = sg[CH], col[3], *px, tt;
+                for (c = 0; c < CH; c++)
+                    col[c] = sg[c];
+                if (t->ib->lnk[ti] == 0) {
+                    if (t->correct)
+                        correct(t, &a, col, CH);
+                    px = t->ib->pix + ti * PS;
+                    tt = 1.0f - px[CH];
+                    for (c = 0; c < CH; c++)
+                        px[c] += col[c] * tt;
+                    px[CH] += a * tt;
+                    t->composites++;
+                    if (px[CH] >= st->max_opacity)
+                        t->ib->lnk[ti] = 1;
+                }
+            }
             for (c = 0; c <= CH; c++)
                 sg[c] = 0.0f;
-            if (tq < 0 || tq >= TH || tp < 0 || tp >= TW) {
-                sg[CH + 1] = 1.0f;
-                dn[P] = 1;      /* samples here reach no target pixel */
-            } else {
-                size_t ti = (size_t)tq * TW + tp;
-                sg[CH + 1] = t->ib->pix[ti * PS + CH];
-                dn[P] = t->ib->lnk[ti] != 0;
-            }
         }
+        t->lo[Q] = INT_MAX;
+        t->hi[Q] = -1;
     }
 }
 
@@ -318,8 +277,13 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
              * rendered pixel su_R + i, with its own weights */
             const int tsu = (int)ceil(tu) - 1, tsv = (int)ceil(tv) - 1;
             const float fu = (float)(tu - tsu), fv = (float)(tv - tsv);
-            t->dsu = tsu - ((int)ceil(slu) - 1);
-            t->dsv = tsv - ((int)ceil(slv) - 1);
+            const int dsu = tsu - ((int)ceil(slu) - 1);
+            const int dsv = tsv - ((int)ceil(slv) - 1);
+            if (!t->started || dsu != t->dsu || dsv != t->dsv)
+                changed = 1;
+            t->started = 1;
+            t->dsu = dsu;
+            t->dsv = dsv;
             t->wTL = fu * fv;
             t->wBL = fu * (1.0f - fv);
             t->wTR = (1.0f - fu) * fv;
@@ -328,6 +292,8 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             : 1.0f;
             continue;
         }
+        (void)ou;
+        (void)ov;
         nu = (int)floor(ou + 0.5);
         nv = (int)floor(ov + 0.5);
         if (!t->started || nu != t->nu || nv != t->nv) {
@@ -336,23 +302,21 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
             t->nu = nu;
             t->nv = nv;
             t->started = 1;
-            stereo_reset(st, t);
             changed = 1;
         }
     }
     if (changed)
-        stereo_both_all(st);
+        memset(st->blnk, 0, (size_t)st->width * st->height * sizeof(uint32_t));
 }
 
 static void vp_stereo_row(vpStereoTargets *st, int row, int su)
 {
     int e;
-    st->row_both = st->both + (size_t)row * st->width + su;
-    if (!st->linear)
-        return;
+    st->row_su = su;
+    st->row_blnk = st->blnk + (size_t)row * st->width + su;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
-        int tq = row + t->dsv;
+        int tq = row + (st->linear ? t->dsv : t->nv);
         if (tq < 0 || tq >= t->ib->height) {
             t->trow = NULL;
             t->tlnk = NULL;
@@ -361,7 +325,21 @@ static void vp_stereo_row(vpStereoTargets *st, int row, int su)
                                        (st->channels + 1);
             t->tlnk = t->ib->lnk + (size_t)tq * t->ib->width;
         }
-        t->qoff = su + t->dsu;
+        t->qoff = su + (st->linear ? t->dsu : t->nu);
+        /* the rendered columns p whose target pixel p + qoff exists */
+        if (t->trow == NULL) {
+            t->pmin = 1;
+            t->pmax = 0;
+        } else {
+            t->pmin = -t->qoff;
+            t->pmax = t->ib->width - 1 - t->qoff;
+        }
+        if (!st->linear) {
+            t->srow = t->seg + ((size_t)row * st->width + su) *
+                                   (st->channels + 1);
+            t->slo = &t->lo[row];
+            t->shi = &t->hi[row];
+        }
     }
 }
 
@@ -370,17 +348,29 @@ static void vp_stereo_row_end(vpStereoTargets *st)
     (void)st;
 }
 
-/* Linear: a target pixel can take no more samples (or lies outside). */
-static inline int lin_opaque(const vpStereoTargets *st, int p)
+/* Whether target t can take no more samples through rendered pixel p of
+ * this row: the pixel lies outside it, is opaque, or (nearest) would be
+ * opaque once the open segment is composited onto it. */
+static inline int target_full(const vpStereoTargets *st, const vpEyeTarget *t,
+                              int p)
+{
+    const int q = p + t->qoff;
+    float ta, sa;
+    if (p < t->pmin || p > t->pmax || t->tlnk[q] != 0)
+        return 1;
+    if (st->linear)
+        return 0;
+    ta = t->trow[(size_t)q * (st->channels + 1) + st->channels];
+    sa = t->srow[(size_t)p * (st->channels + 1) + st->channels];
+    return ta + sa * (1.0f - ta) >= st->max_opacity;
+}
+
+static inline int targets_full(const vpStereoTargets *st, int p)
 {
     int e;
-    for (e = 0; e < st->count; e++) {
-        const vpEyeTarget *t = &st->t[e];
-        const int q = p + t->qoff;
-        if (t->trow != NULL && q >= 0 && q < t->ib->width &&
-            t->tlnk[q] == 0)
+    for (e = 0; e < st->count; e++)
+        if (!target_full(st, &st->t[e], p))
             return 0;
-    }
     return 1;
 }
 
@@ -402,8 +392,7 @@ static inline int lin_opaque(const vpStereoTargets *st, int p)
             float a_, col_[KCH], *px_, tt_;                                \
             float xa[4], xc[4][KCH];                                       \
             int k_;                                                        \
-            if (tg_->trow == NULL || q_ < 0 || q_ >= tg_->ib->width ||       \
-                tg_->tlnk[q_] != 0)                                         \
+            if ((p) < tg_->pmin || (p) > tg_->pmax || tg_->tlnk[q_] != 0)   \
                 continue;                                                  \
             LIN_VOXEL(prt, xa[0], xc[0], tg_);                              \
             LIN_VOXEL(crt, xa[1], xc[1], tg_);                              \
@@ -427,58 +416,70 @@ static inline int lin_opaque(const vpStereoTargets *st, int p)
         }                                                                  \
     } while (0)
 
-/* Nearest: add one sample to each target's segment at rendered pixel i. */
-static inline void seg_deliver(vpStereoTargets *st, size_t i, float a,
+/* Nearest: add one sample to each target's open segment at pixel p. */
+static inline void seg_deliver(vpStereoTargets *st, int p, float a,
                                const float *c)
 {
-    const int CH = st->channels, SS = CH + 2;
+    const int CH = st->channels, SS = CH + 1;
     int e, k;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         float *sg, tt;
-        if (t->done[i])
+        if (target_full(st, t, p))
             continue;
-        sg = t->seg + i * SS;
+        sg = t->srow + (size_t)p * SS;
         tt = 1.0f - sg[CH];
         for (k = 0; k < CH; k++)
             sg[k] += c[k] * tt;
         sg[CH] += a * tt;
-        if (sg[CH + 1] + sg[CH] * (1.0f - sg[CH + 1]) >= st->max_opacity) {
-            t->done[i] = 1;
-            stereo_both_one(st, i);
-        }
+        if (p + st->row_su < *t->slo) *t->slo = p + st->row_su;
+        if (p + st->row_su > *t->shi) *t->shi = p + st->row_su;
     }
 }
 
-static inline int run_of(const vpStereoTargets *st, const uint32_t *lnk,
-                         int p, int end, int direct)
+/* Rendered pixel p can be skipped: every image is full there.  A pixel
+ * found full gets a link, so later rows and slices jump over it. */
+static inline int all_full(vpStereoTargets *st, const uint32_t *lnk, int p,
+                           int direct)
 {
-    int s = 1;
-    if (st->linear) {
-        while (p + s < end && (!direct || lnk[p + s] != 0) &&
-               lin_opaque(st, p + s))
-            s++;
-    } else {
-        while (p + s < end && st->row_both[p + s] != 0)
-            s++;
+    if (st->row_blnk[p] != 0)
+        return 1;
+    if ((!direct || lnk[p] != 0) && targets_full(st, p)) {
+        st->row_blnk[p] = 1;
+        return 1;
     }
-    return s;
+    return 0;
 }
 
-#define PIXEL_OPAQUE(p)                                                    \
-    (st->linear ? ((!direct || lnk[p] != 0) && lin_opaque(st, p))          \
-                : st->row_both[p] != 0)
+/* The run of skippable pixels from p (which is skippable), following and
+ * compressing the links as the mono kernel does. */
+static inline int run_of(vpStereoTargets *st, const uint32_t *lnk, int p,
+                         int end, int direct)
+{
+    uint32_t *bl = st->row_blnk;
+    uint32_t s = bl[p];
+    for (;;) {
+        while (p + (int)s < end && bl[p + s] != 0)
+            s += bl[p + s];
+        if (p + (int)s < end && all_full(st, lnk, p + s, direct))
+            continue;
+        break;
+    }
+    bl[p] = s;
+    return (int)s;
+}
+
+#define PIXEL_OPAQUE(p) all_full(st, lnk, (p), direct)
 #define OPAQUE_RUN(p) run_of(st, lnk, (p), lnk_end, direct)
 #define SAMPLE_AND_COMPOSITE(p)                                            \
     do {                                                                   \
         RESAMPLE();                                                        \
         if (direct && aa_ > minop && lnk[p] == 0)                          \
-            COMPOSITE_DIRECT(p, if (!st->linear) stereo_both_one(st,       \
-                (size_t)(sv + j) * PW + su + (p)));                        \
+            COMPOSITE_DIRECT(p, (void)0);                                  \
         if (st->linear)                                                    \
             LIN_DELIVER(p);                                                \
         else if (aa_ > minop)                                              \
-            seg_deliver(st, (size_t)(sv + j) * PW + su + (p), aa_, cc_);   \
+            seg_deliver(st, (p), aa_, cc_);                                \
     } while (0)
 
 #define KNAME comps_g1
@@ -533,7 +534,6 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     st->channels = vpc->color_channels;
     st->width = ka->ib->width;
     st->height = ka->ib->height;
-    st->rlnk = ka->ib->lnk;
     st->direct = ka->direct;
     st->max_opacity = vpc->max_opacity;
     st->min_opacity = (float)vpc->min_opacity;

@@ -97,8 +97,6 @@ static void KNAME(vpKArgs *ka)
     int kk;
 #if KSTEREO
     vpStereoTargets *st = ka->st;
-    const int PW = W;           /* rendered image width, for both[] */
-    (void)PW;
 #endif
     (void)coff;
     (void)H;

@@ -154,6 +154,7 @@ vpContext *vpCreateContext(void)
 
 void vpDestroyContext(vpContext *vpc)
 {
+    int i;
     if (vpc == NULL)
         return;
     /* Application arrays (voxels, tables, images) are not ours to free. */
@@ -162,6 +163,8 @@ void vpDestroyContext(vpContext *vpc)
     vp_ibuf_free(vpc, &vpc->ibuf);
     vp_ibuf_free(vpc, &vpc->ibuf_right);
     vp_ibuf_free(vpc, &vpc->ibuf_middle);
+    for (i = 0; i < 5; i++)
+        vp_free(vpc, vpc->stereo_buf[i]);
     free(vpc);
 }
 

@@ -18,11 +18,6 @@
 #define FORCE_INLINE inline
 #endif
 
-/* Shared with classify.c.  vp_internal.h is a fixed contract, so these
- * are declared in both files instead of there. */
-unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
-                               unsigned opaque);
-vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 
 /* Bytes vp_rle_put_pair writes for one run: a run longer than 255 costs
  * a "255, 0" pair for each extra 255. */

@@ -11,6 +11,7 @@
  * order; when they cannot, the render falls back to two exact renders and
  * vpGeti(VP_STEREO_AXIS_POLICY) says so.
  */
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 #include "vp_internal.h"
@@ -81,15 +82,42 @@ static void align_target(const vpView *r, vpView *t)
     vp_view_shift(t, floor(ou + 0.5) - ou, floor(ov + 0.5) - ov);
 }
 
-/* Allocate a target's segment state for a rendered image of w x h. */
-static vpResult target_alloc(vpContext *vpc, vpEyeTarget *t, int w, int h)
+/* Scratch buffer n of the context, grown to at least bytes, or NULL.
+ * A new buffer is zeroed; *fresh says whether it was replaced. */
+static void *scratch(vpContext *vpc, int n, size_t bytes, int *fresh)
 {
-    size_t n = (size_t)w * h;
-    t->seg = vp_alloc(vpc, n * (vpc->color_channels + 2) * sizeof(float),
-                      "stereo segments");
-    t->done = vp_alloc(vpc, n, "stereo segment state");
-    if (t->seg == NULL || t->done == NULL)
+    *fresh = 0;
+    if (bytes > vpc->stereo_cap[n]) {
+        void *p = vp_calloc(vpc, bytes, "stereo scratch");
+        if (p == NULL)
+            return NULL;
+        vp_free(vpc, vpc->stereo_buf[n]);
+        vpc->stereo_buf[n] = p;
+        vpc->stereo_cap[n] = bytes;
+        *fresh = 1;
+    }
+    return vpc->stereo_buf[n];
+}
+
+/* Segment state of target e for a rendered image of w x h.  The final
+ * flush of every render empties all segments, so the buffer stays zero
+ * from one render to the next and needs no clearing. */
+static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
+                             int h, int nearest)
+{
+    size_t seg = (size_t)w * h * (vpc->color_channels + 1) * sizeof(float);
+    int q, fresh;
+    if (!nearest)
+        return VP_OK;           /* linear re-projection keeps no segments */
+    t->seg = scratch(vpc, 2 * e, seg, &fresh);
+    t->lo = scratch(vpc, 2 * e + 1, 2 * (size_t)h * sizeof(int), &fresh);
+    if (t->seg == NULL || t->lo == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
+    t->hi = t->lo + h;
+    for (q = 0; q < h; q++) {
+        t->lo[q] = INT_MAX;
+        t->hi[q] = -1;
+    }
     return VP_OK;
 }
 
@@ -119,7 +147,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     long long *twarp[2];
     vpResult r;
     long long t0, t1;
-    int e, ntargets, fallback = 0;
+    int e, ntargets, fresh, fallback = 0;
     const int middle = vpc != NULL && vpc->stereo_mode == VP_STEREO_MIDDLE_EYE;
 
     if (vpc == NULL)
@@ -195,19 +223,21 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             return r;
     st.count = ntargets;
     st.linear = vpc->stereo_reprojection == VP_REPROJECT_LINEAR;
-    st.both = vp_alloc(vpc, (size_t)rib->width * rib->height,
-                       "stereo opaque map");
-    r = st.both == NULL ? vp_error(vpc, VPERROR_NO_MEMORY) : VP_OK;
+    st.blnk = scratch(vpc, 4, (size_t)rib->width * rib->height *
+                                  sizeof(uint32_t), &fresh);
+    r = st.blnk == NULL ? vp_error(vpc, VPERROR_NO_MEMORY) : VP_OK;
+    if (r == VP_OK)
+        memset(st.blnk, 0, (size_t)rib->width * rib->height * sizeof(uint32_t));
     for (e = 0; e < ntargets && r == VP_OK; e++) {
         st.t[e].ib = tib[e];
-        r = target_alloc(vpc, &st.t[e], rib->width, rib->height);
+        r = target_alloc(vpc, e, &st.t[e], rib->width, rib->height,
+                         !st.linear);
     }
     if (r == VP_OK) {
         t1 = vp_now_us();
         vp_clear_ibuf(rib);
         for (e = 0; e < ntargets; e++)
             vp_clear_ibuf(tib[e]);
-        memset(st.both, 0, (size_t)rib->width * rib->height);
         vpc->timer_us[VPTIMER_CLEAR] += vp_now_us() - t1;
 
         vp_kargs_init(vpc, &vrend, rle, rib, &ka);
@@ -231,11 +261,6 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
         }
         for (e = 0; e < ntargets; e++)
             finish_image(vpc, &st.t[e].v, tib[e], timg[e], twarp[e]);
-    }
-    vp_free(vpc, st.both);
-    for (e = 0; e < ntargets; e++) {
-        vp_free(vpc, st.t[e].seg);
-        vp_free(vpc, st.t[e].done);
     }
     vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
     return r;

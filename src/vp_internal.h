@@ -111,6 +111,7 @@ struct _vp_context {
     int param_maxrange[VP_MAX_FIELDS];   /* octree thresholds */
     int skip_rle[3];                     /* vpEnable(VP_VIEW_?_AXIS, 0) */
     vpClassified *cv;
+    struct vpOctree *octree;             /* min-max octree (octree.c) */
 
     /* shading */
     int color_channels;
@@ -151,6 +152,10 @@ struct _vp_context {
     float *shadow_color_table;
     int shadow_color_table_size;
 
+    /* resampling filter of vpSetFilter (application-owned weights) */
+    float *filter_weights;
+    int filter_taps, filter_phases;
+
     /* factored view and intermediate image of the last render */
     int view_valid;
     vpView view;
@@ -165,6 +170,10 @@ struct _vp_context {
     long long stereo_left_warp_us, stereo_right_warp_us;
     vpIntImage ibuf_right;
     vpIntImage ibuf_middle;
+    /* stereo scratch, kept between renders (fresh pages cost more than
+     * clearing): segments and row ranges per target, skip links */
+    void *stereo_buf[5];
+    size_t stereo_cap[5];
 
     /* callbacks */
     vpIOFunc read_func, write_func;
@@ -211,7 +220,16 @@ void vp_destroy_classified(vpContext *vpc);
 /* Returns the copy for axis, building it from an existing copy if needed;
  * NULL with *err set when there is no classified volume or no memory. */
 vpRLE *vp_rle_axis(vpContext *vpc, int axis, vpResult *err);
+/* An empty copy of the given permuted size (offset arrays allocated). */
+vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
+/* Appends one (transparent, non-transparent) pair, splitting runs longer
+ * than 255 as 255,0,rest; returns the new end. */
+unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
+                               unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
+
+/* ---- octree.c ---- */
+void vp_destroy_octree(vpContext *vpc);
 
 /* ---- matrix.c ---- */
 void vp_matrix_copy(vpMatrix4 dst, const vpMatrix4 src);
@@ -259,31 +277,34 @@ int vp_kernel_shading(const vpContext *vpc);
 typedef struct {
     vpView v;                   /* the target eye's own factorization */
     vpIntImage *ib;             /* its intermediate image */
-    float *seg;                 /* per rendered pixel: colour[CH], alpha,
-                                   target alpha at the segment's start */
-    uint8_t *done;              /* target opaque through this segment */
+    float *seg;                 /* nearest: per rendered pixel, the open
+                                   segment (colour[CH], alpha) */
+    int *lo, *hi;               /* per rendered row, columns with segments */
     int nu, nv, started;
-    float fu;                   /* linear: fractional part of the offset */
     int correct;                /* the eyes' opacity corrections differ */
     float corr_a[VP_CORR_N + 2], corr_r[VP_CORR_N + 2];
     long long composites;       /* composites into ib */
     /* linear: this slice's bilinear weights, integer pixel offset from
-     * the rendered slice, and depth-cue ratio to the rendered eye */
+     * the rendered slice, and depth cue */
     float wTL, wTR, wBL, wBR, sdc;
     int dsu, dsv;
     double dc_step;
-    /* linear, this intermediate row */
+    /* this intermediate row: the target row and the column offset */
     float *trow;
     uint32_t *tlnk;
-    int qoff;
+    int qoff, pmin, pmax;
+    float *srow;                /* nearest: segments of the rendered row */
+    int *slo, *shi;
 } vpEyeTarget;
 
 struct vpStereoTargets {
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
-    const uint32_t *rlnk;       /* its links */
-    uint8_t *both;              /* every image is opaque at this pixel */
-    uint8_t *row_both;
+    int row_su;                 /* first column of the current slice row */
+    uint32_t *blnk;             /* links over rendered pixels where every
+                                   image is full (valid until an offset
+                                   changes: fullness only grows until then) */
+    uint32_t *row_blnk;
     double max_opacity;
     float min_opacity;
     vpEyeTarget t[2];

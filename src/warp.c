@@ -92,9 +92,12 @@ static void bilirp_init(bilirp_table *t)
         if (iu >= 0 && iu < W - 1 && iv >= 0 && iv < H - 1) {              \
             const float *p0 = pix + ((size_t)iv * W + (size_t)iu) * ((CH) + 1); \
             const float *p1 = p0 + (size_t)W * ((CH) + 1);                 \
-            for (c_ = 0; c_ <= (CH); c_++)                                 \
-                acc[c_] = w[0] * p0[c_] + w[1] * p0[c_ + (CH) + 1] +        \
-                          w[2] * p1[c_] + w[3] * p1[c_ + (CH) + 1];         \
+            /* colour is premultiplied: no opacity means nothing at all */ \
+            if (p0[CH] != 0.0f || p0[2 * (CH) + 1] != 0.0f ||               \
+                p1[CH] != 0.0f || p1[2 * (CH) + 1] != 0.0f)                 \
+                for (c_ = 0; c_ <= (CH); c_++)                             \
+                    acc[c_] = w[0] * p0[c_] + w[1] * p0[c_ + (CH) + 1] +    \
+                              w[2] * p1[c_] + w[3] * p1[c_ + (CH) + 1];     \
         } else if (iu >= -1 && iu < W && iv >= -1 && iv < H) {             \
             int n_;                                                        \
             for (n_ = 0; n_ < 4; n_++) {                                   \
@@ -109,17 +112,71 @@ static void bilirp_init(bilirp_table *t)
         }                                                                  \
     } while (0)
 
-/* The row loop, written once per pixel format. */
+/* The interior sample: all four pixels inside, no bounds tests. */
+#define SAMPLE_IN(CH)                                                      \
+    do {                                                                   \
+        const int64_t iu = U >> FRAC_BITS, iv = V >> FRAC_BITS;            \
+        const float *w = wt->w[(V >> (FRAC_BITS - 6)) & 63]                \
+                              [(U >> (FRAC_BITS - 6)) & 63];               \
+        const float *p0 = pix + ((size_t)iv * W + (size_t)iu) * ((CH) + 1); \
+        const float *p1 = p0 + (size_t)W * ((CH) + 1);                     \
+        int c_;                                                            \
+        for (c_ = 0; c_ <= (CH); c_++)                                     \
+            acc[c_] = w[0] * p0[c_] + w[1] * p0[c_ + (CH) + 1] +            \
+                      w[2] * p1[c_] + w[3] * p1[c_ + (CH) + 1];             \
+    } while (0)
+
+/* Whether output pixel x of the row samples four pixels inside. */
+#define INSIDE(x)                                                          \
+    (((U0r + (int64_t)(x) * dUx) >> FRAC_BITS) >= 0 &&                     \
+     ((U0r + (int64_t)(x) * dUx) >> FRAC_BITS) < W - 1 &&                  \
+     ((V0r + (int64_t)(x) * dVx) >> FRAC_BITS) >= 0 &&                     \
+     ((V0r + (int64_t)(x) * dVx) >> FRAC_BITS) < H - 1)
+
+/* The row loop, written once per pixel format: the interior span of the
+ * row (found from the linear position, then checked at its ends) runs
+ * without bounds tests; the rest takes the general sample. */
 #define WARP_ROWS(CH, STORE)                                               \
     for (y = 0; y < oh; y++) {                                             \
         unsigned char *out = image + (size_t)y * scan;                     \
-        int64_t U = U0 + (int64_t)y * dUy, V = V0 + (int64_t)y * dVy;      \
+        const int64_t U0r = U0 + (int64_t)y * dUy;                         \
+        const int64_t V0r = V0 + (int64_t)y * dVy;                         \
+        int64_t U = U0r, V = V0r;                                          \
+        int xa, xb;                                                        \
+        interior_span(U0r, V0r, dUx, dVx, W, H, ow, &xa, &xb);             \
+        while (xa <= xb && !INSIDE(xa)) xa++;                              \
+        while (xb >= xa && !INSIDE(xb)) xb--;                              \
         for (x = 0; x < ow; x++, U += dUx, V += dVx, out += bpp) {         \
             float acc[4];                                                  \
-            SAMPLE(CH);                                                    \
+            if (x >= xa && x <= xb)                                        \
+                SAMPLE_IN(CH);                                             \
+            else                                                           \
+                SAMPLE(CH);                                                \
             STORE;                                                         \
         }                                                                  \
     }
+
+/* The x range (inclusive) where u(x) in [0, W-1) and v(x) in [0, H-1),
+ * from the linear maps; the caller trims the ends exactly. */
+static void interior_span(int64_t u0, int64_t v0, int64_t du, int64_t dv,
+                          int W, int H, int ow, int *xa, int *xb)
+{
+    double lo = 0.0, hi = ow - 1.0;
+    const double one = (double)FRAC_ONE;
+    const double u = u0 / one, v = v0 / one, a = du / one, b = dv / one;
+    /* 0 <= u + a x < W - 1 and likewise for v, solved for x */
+    if (a > 0) { lo = fmax(lo, (0 - u) / a); hi = fmin(hi, (W - 1 - u) / a); }
+    else if (a < 0) { lo = fmax(lo, (W - 1 - u) / a); hi = fmin(hi, (0 - u) / a); }
+    else if (!(u >= 0 && u < W - 1)) { lo = 1; hi = 0; }
+    if (b > 0) { lo = fmax(lo, (0 - v) / b); hi = fmin(hi, (H - 1 - v) / b); }
+    else if (b < 0) { lo = fmax(lo, (H - 1 - v) / b); hi = fmin(hi, (0 - v) / b); }
+    else if (!(v >= 0 && v < H - 1)) { lo = 1; hi = 0; }
+    if (!(lo <= hi)) { *xa = 1; *xb = 0; return; }
+    *xa = (int)floor(lo) - 1;
+    *xb = (int)ceil(hi) + 1;
+    if (*xa < 0) *xa = 0;
+    if (*xb > ow - 1) *xb = ow - 1;
+}
 
 static int64_t fixed(double x)
 {
