@@ -156,7 +156,8 @@ VP_UNIT_TESTS = \
 	test/test_view \
 	test/test_render \
 	test/test_reference \
-	test/test_stereo
+	test/test_stereo \
+	test/test_file
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh
 
@@ -187,6 +188,9 @@ test_test_reference_LDFLAGS = -no-install
 test_test_stereo_SOURCES = test/test_stereo.c
 test_test_stereo_LDADD = $(VP_TEST_LIBS)
 test_test_stereo_LDFLAGS = -no-install
+test_test_file_SOURCES = test/test_file.c
+test_test_file_LDADD = $(VP_TEST_LIBS)
+test_test_file_LDFLAGS = -no-install
 endif
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh
 

@@ -262,7 +262,7 @@ static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
 }
 
 static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
-                            double slu, double slv)
+                            double slu, double slv, int su)
 {
     int e, changed = 0;
     const int kk = ka->v->k_ascending ? k : ka->v->kcount - 1 - k;
@@ -307,40 +307,44 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
     }
     if (changed)
         memset(st->blnk, 0, (size_t)st->width * st->height * sizeof(uint32_t));
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        t->rowoff = st->linear ? t->dsv : t->nv;
+        t->qoff = su + (st->linear ? t->dsu : t->nu);
+        /* the rendered columns p whose target pixel p + qoff exists */
+        t->cmin = -t->qoff;
+        t->cmax = t->ib->width - 1 - t->qoff;
+    }
 }
 
-static void vp_stereo_row(vpStereoTargets *st, int row, int su)
+/* Per intermediate row: the target rows and segment row.  The column
+ * offsets and valid ranges only change per slice (vp_stereo_slice). */
+static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
 {
+    const int PS = st->channels + 1;
     int e;
-    st->row_su = su;
     st->row_blnk = st->blnk + (size_t)row * st->width + su;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
-        int tq = row + (st->linear ? t->dsv : t->nv);
+        const int tq = row + t->rowoff;
         if (tq < 0 || tq >= t->ib->height) {
-            t->trow = NULL;
-            t->tlnk = NULL;
+            t->pmin = 1;        /* no target row: every column is full */
+            t->pmax = 0;
+            t->tlnk = t->ib->lnk;
+            t->trow = t->ib->pix;
         } else {
-            t->trow = t->ib->pix + (size_t)tq * t->ib->width *
-                                       (st->channels + 1);
+            t->pmin = t->cmin;
+            t->pmax = t->cmax;
+            t->trow = t->ib->pix + (size_t)tq * t->ib->width * PS;
             t->tlnk = t->ib->lnk + (size_t)tq * t->ib->width;
         }
-        t->qoff = su + (st->linear ? t->dsu : t->nu);
-        /* the rendered columns p whose target pixel p + qoff exists */
-        if (t->trow == NULL) {
-            t->pmin = 1;
-            t->pmax = 0;
-        } else {
-            t->pmin = -t->qoff;
-            t->pmax = t->ib->width - 1 - t->qoff;
-        }
         if (!st->linear) {
-            t->srow = t->seg + ((size_t)row * st->width + su) *
-                                   (st->channels + 1);
+            t->srow = t->seg + ((size_t)row * st->width + su) * PS;
             t->slo = &t->lo[row];
             t->shi = &t->hi[row];
         }
     }
+    st->row_su = su;
 }
 
 static void vp_stereo_row_end(vpStereoTargets *st)
@@ -442,9 +446,11 @@ static inline void seg_deliver(vpStereoTargets *st, int p, float a,
 static inline int all_full(vpStereoTargets *st, const uint32_t *lnk, int p,
                            int direct)
 {
+    if (direct && lnk[p] == 0)
+        return 0;               /* the common case: the rendered eye needs it */
     if (st->row_blnk[p] != 0)
         return 1;
-    if ((!direct || lnk[p] != 0) && targets_full(st, p)) {
+    if (targets_full(st, p)) {
         st->row_blnk[p] = 1;
         return 1;
     }

@@ -120,7 +120,7 @@ static void KNAME(vpKArgs *ka)
         if (ka->dc)
             sdc = (float)(ka->dc_scale * exp(ka->dc_step * kk));
 #if KSTEREO
-        vp_stereo_slice(ka, st, k, slu, slv);
+        vp_stereo_slice(ka, st, k, slu, slv, su);
 #endif
 
         for (j = 0; j <= jcount; j++) {

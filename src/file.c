@@ -204,7 +204,8 @@ vpResult vpStoreRawVolume(vpContext *vpc, int fd)
         hdr[RV_WORDS + nvf + f] = (uint32_t)vpc->field_offset[f];
         hdr[RV_WORDS + 2 * nvf + f] = (uint32_t)vpc->field_max[f];
     }
-    if (!write_bytes(vpc, fd, hdr, sizeof(uint32_t) * (RV_WORDS + 3 * nvf)) ||
+    if (!write_bytes(vpc, fd, hdr,
+                     sizeof(uint32_t) * (RV_WORDS + 3 * (size_t)nvf)) ||
         !write_bytes(vpc, fd, vpc->raw_voxels, (size_t)vpc->raw_voxels_size))
         return vp_error(vpc, VPERROR_IO);
     return VP_OK;
@@ -305,7 +306,8 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
         /* The voxels stay in the file.  A mapping past the end of a short
          * file would fault on first use, so a regular file must be long
          * enough (other descriptors cannot be checked). */
-        unsigned offset = (unsigned)(sizeof(uint32_t) * (RV_WORDS + 3 * l.nvf));
+        unsigned offset =
+            (unsigned)(sizeof(uint32_t) * (RV_WORDS + 3 * (size_t)l.nvf));
         struct stat st;
         if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
             (uint64_t)st.st_size < (uint64_t)offset + l.bytes)

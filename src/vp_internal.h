@@ -292,7 +292,7 @@ typedef struct {
     /* this intermediate row: the target row and the column offset */
     float *trow;
     uint32_t *tlnk;
-    int qoff, pmin, pmax;
+    int qoff, pmin, pmax, cmin, cmax, rowoff;
     float *srow;                /* nearest: segments of the rendered row */
     int *slo, *shi;
 } vpEyeTarget;
