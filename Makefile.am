@@ -62,7 +62,7 @@ pkgconfig_DATA = volpack.pc
 
 # man pages: doc/volpack.3 and one page per public function
 include doc/Makefile.inc
-EXTRA_DIST += doc/Makefile.inc
+EXTRA_DIST += doc/Makefile.inc doc/stereo.md
 
 # ---------------------------------------------------------------------------
 # Examples (built by "make", not installed).
@@ -79,7 +79,7 @@ noinst_PROGRAMS += examples/bench_render examples/bench_stereo
 examples_bench_render_SOURCES = examples/bench_render.c
 examples_bench_render_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
 examples_bench_render_LDFLAGS = -no-install
-examples_bench_stereo_SOURCES = examples/bench_stereo.c
+examples_bench_stereo_SOURCES = examples/bench_stereo.c examples/bench_metrics.h
 examples_bench_stereo_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
 examples_bench_stereo_LDFLAGS = -no-install
 
@@ -111,22 +111,20 @@ bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT)
 # tolerating its failure.
 if HAVE_OIIO
 demo: examples/vpdemo$(EXEEXT)
-	./examples/vpdemo$(EXEEXT) -o '$(abs_builddir)/vpdemo.png'
+	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png'
 	@if test -f '$(VOLPACK_SHARED)/data/brainsmall.den'; then \
-	  echo "./examples/vpdemo -o '$(abs_builddir)/vpdemo-brain.png' '$(VOLPACK_SHARED)/data/brainsmall.den'"; \
-	  ./examples/vpdemo$(EXEEXT) -o '$(abs_builddir)/vpdemo-brain.png' \
+	  echo "./examples/vpdemo -stereo -o '$(abs_builddir)/vpdemo-brain.png' '$(VOLPACK_SHARED)/data/brainsmall.den'"; \
+	  ./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo-brain.png' \
 	    '$(VOLPACK_SHARED)/data/brainsmall.den' || exit 1; \
 	fi
-	@echo "./examples/vpdemo -stereo -o '$(abs_builddir)/vpdemo.png'"; \
-	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png' || \
-	  echo "note: stereo rendering is not available yet (see above); the mono image is $(abs_builddir)/vpdemo.png"
 else
 demo:
 	@echo "The demo needs OpenImageIO: install libopenimageio-dev and re-run configure." >&2; exit 1
 endif
 
 CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
-	vpdemo_sbs.png vpdemo_anaglyph.png
+	vpdemo_sbs.png vpdemo_anaglyph.png vpdemo-brain_left.png \
+	vpdemo-brain_right.png vpdemo-brain_sbs.png vpdemo-brain_anaglyph.png
 
 # ---------------------------------------------------------------------------
 # Tests: CMocka, one group per binary, TAP output through test/cmocka-tap.sh

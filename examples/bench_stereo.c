@@ -10,21 +10,26 @@
  * vpRenderClassifiedVolume (VIEW = Ry(+A/2) left, Ry(-A/2) right).  One
  * untimed pass warms up and gives the images and counters; then, -n times
  * (default 21), every configuration of an O is rendered once, in an order
- * rotated each time so machine noise hits all alike; times are medians.
+ * rotated each time so machine noise hits all alike.  A render during
+ * which the process was switched out (getrusage ru_nivcsw) is repeated,
+ * up to MAX_TRIES times (then the fastest try counts); "ok%" is the share
+ * of samples that were not.  Times are medians of CLOCK_MONOTONIC.
  *   V    = 1 - (T_pair - T_left) / T_right  (stereo-notes.md section 0)
- *   V_nw = the same with each time less its warp: VP_STEREO_LEFT_ and
- *          _RIGHT_WARP_TIME for pairs, VPTIMER_WARP deltas for singles.
+ *   Vnw  = the same with each time less its warp: VP_STEREO_LEFT_ and
+ *          _RIGHT_WARP_TIME for pairs, VPTIMER_WARP deltas for singles
+ *   Vcpu = the same with CLOCK_PROCESS_CPUTIME_ID times (less sensitive
+ *          to other processes on a busy machine)
  * PSNR (full image; "fg": pixels non-zero in either image), SSIM and max
  * error are against VP_STEREO_SEPARATE; "copy" is right := exact left.
- * Summaries are medians over the off-axis yaws (max error: the worst; V
- * computed from the median times);
- * yaw 45, where the eyes may fall on different axes, is shown on its own.
+ * Summaries are medians over the off-axis yaws (max error and ok%: the
+ * worst; V from the median times); yaw 45, where the eyes may fall on
+ * different axes, is shown on its own.
  *
  * Usage: bench_stereo [-n reps] [-v] [-csv file] [-svg file] [-den path]
  * Defaults: bench_stereo.csv, bench_stereo.svg (current directory) and
  * $VOLPACK_SHARED/data/brainsmall.den (else the built-in phantom).
  */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700          /* getrusage */
 
 #include <math.h>
 #include <stddef.h>
@@ -32,6 +37,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/resource.h>
 
 #include <volpack.h>
 
@@ -48,6 +54,7 @@
 #define S_LEFT NPAIR
 #define S_RIGHT (NPAIR + 1)
 #define YAW_SPLIT 45
+#define MAX_TRIES 5             /* per timed render, see render_slot */
 
 typedef struct {
     short normal;
@@ -69,34 +76,40 @@ static const struct {
     { "MID+LIN", "M-L", VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR },
 };
 
-/* One (O, A, yaw): its samples, images' metrics and summary values. */
+/* The numbers reported for one (configuration, mode), in CSV order. */
+enum { N_TP, N_TL, N_TR, N_WP, N_WL, N_WR, N_V, N_VNW, N_PSL, N_PSR, N_FGL,
+       N_FGR, N_SSL, N_SSR, N_MEL, N_MER, N_CL, N_CR, N_CS, N_CPS, N_CFG,
+       N_CSS, N_SDL, N_SDR, N_FAIL, N_CTP, N_CTL, N_CTR, N_VCPU, N_CLEAN,
+       NNUM };
+
+/* One timed render. */
+typedef struct {
+    double ms, nw, cpu;     /* wall, wall less the warp, CPU time */
+    int clean;              /* not switched out meanwhile */
+} Sample;
+
+/* One (O, A, yaw): its samples and, per pair mode, its numbers. */
 typedef struct {
     double angle;
     int yaw;
-    double *t[NSLOT], *tnw[NSLOT];      /* ms per repetition */
-    int failed[NSLOT];
-    unsigned long hash[NSLOT];          /* of the warm-up images */
-    int unstable[NSLOT];                /* later images differed */
-    int policy[NPAIR], cnt[NPAIR][3], warp_mismatch[NPAIR];
-    double psnr[NPAIR][2], fg[NPAIR][2], ssim[NPAIR][2];
-    int maxe[NPAIR][2];
-    double copy_psnr, copy_fg, copy_ssim;
-    int single_diff[2];                 /* max |single - SEPARATE| */
-    double med[NSLOT], mednw[NSLOT], v[NPAIR], vnw[NPAIR];
+    Sample *smp[NSLOT];                 /* per repetition */
+    int failed[NSLOT], policy[NPAIR];
+    double num[NPAIR][NNUM];
 } Cfg;
 
 static vpContext *vpc;
 static int verbose;
+static long nrender, nrepeat, nstill;   /* render_slot's statistics */
 static unsigned char img_l[IMG * IMG], img_r[IMG * IMG];
 static unsigned char ref_l[IMG * IMG], ref_r[IMG * IMG];
 static unsigned char one_l[IMG * IMG], one_r[IMG * IMG];
 static float density_ramp[256], gradient_ramp[VP_GRAD_MAX + 1];
 static float shade_table[VP_NORM_MAX + 1];
 
-static double now_ms(void)
+static double now_ms_clock(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -123,15 +136,11 @@ static double median(const double *v, int n)
     return r;
 }
 
-static unsigned long fnv1a(const unsigned char *a, const unsigned char *b)
+/* Involuntary context switches of this (single-threaded) process. */
+static long ivcsw(void)
 {
-    unsigned long h = 2166136261UL;
-    size_t i;
-    for (i = 0; i < 2 * (size_t)IMG * IMG; i++) {
-        h ^= i < (size_t)IMG * IMG ? a[i] : b[i - (size_t)IMG * IMG];
-        h = (h * 16777619UL) & 0xffffffffUL;
-    }
-    return h;
+    struct rusage ru;
+    return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_nivcsw : 0;
 }
 
 /* Report a failed call; returns nonzero on failure. */
@@ -175,134 +184,182 @@ static void set_view(double degrees)
 }
 
 /*
- * Render one slot of c into (l, r) (singles: into l); *ms and *nw get the
- * wall time and the time less the warp.  Returns nonzero on failure, which
- * is reported and remembered in c->failed.
+ * Render one slot of c into (l, r) (singles: into l).  *x gets the wall
+ * time, the wall time less the warp, the process CPU time (which leaves
+ * out the time the process was switched out) and whether it was not
+ * switched out.  Returns nonzero on failure, which is reported and
+ * remembered in c->failed.
  */
-static int render_slot(Cfg *c, int s, double op, unsigned char *l,
-                       unsigned char *r, double *ms, double *nw)
+static int render_once(Cfg *c, int s, double op, unsigned char *l,
+                       unsigned char *r, Sample *x)
 {
     char what[160];
     vpResult res;
-    double t0, t1;
-    int w0 = 0, w1 = 0, wl = 0, wr = 0, bad;
+    double t0, t1, c0, c1;
+    int w0 = 0, w1 = 0, wl = 0, wr = 0, stereo = s < NPAIR;
+    long cs;
 
     snprintf(what, sizeof(what), "%s (%s, O=%.1f, A=%g, yaw=%d)",
-             s < NPAIR ? "vpRenderStereo" : "vpRenderClassifiedVolume",
-             s < NPAIR ? pairs[s].name : s == S_LEFT ? "left eye"
+             stereo ? "vpRenderStereo" : "vpRenderClassifiedVolume",
+             stereo ? pairs[s].name : s == S_LEFT ? "left eye"
              : "right eye", op, c->angle, c->yaw);
-    if (s < NPAIR) {
+    if (stereo) {
         set_view(0.0);
         CHECK(vpSetd(vpc, VP_STEREO_ANGLE, c->angle));
         CHECK(vpSeti(vpc, VP_STEREO_MODE, pairs[s].mode));
         CHECK(vpSeti(vpc, VP_STEREO_REPROJECTION, pairs[s].reproj));
-        CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w0));
-        t0 = now_ms();
-        res = vpRenderStereo(vpc, l, r);
-        t1 = now_ms();
-        bad = failed_call(res, what);
-        if (!bad) {
-            CHECK(vpGeti(vpc, VP_STEREO_LEFT_WARP_TIME, &wl));
-            CHECK(vpGeti(vpc, VP_STEREO_RIGHT_WARP_TIME, &wr));
-            CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w1));
-            if (w1 - w0 != wl + wr)
-                c->warp_mismatch[s] = 1;
-            w1 = w0 + wl + wr;
-        }
     } else {
         set_view(s == S_LEFT ? 0.5 * c->angle : -0.5 * c->angle);
         CHECK(vpSetImage(vpc, l, IMG, IMG, IMG, VP_LUMINANCE));
         CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w0));
-        t0 = now_ms();
-        res = vpRenderClassifiedVolume(vpc);
-        t1 = now_ms();
-        bad = failed_call(res, what);
-        if (!bad)
-            CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w1));
-        set_view(0.0);
     }
-    if (bad) {
+    cs = ivcsw();
+    c0 = now_ms_clock(CLOCK_PROCESS_CPUTIME_ID);
+    t0 = now_ms_clock(CLOCK_MONOTONIC);
+    res = stereo ? vpRenderStereo(vpc, l, r) : vpRenderClassifiedVolume(vpc);
+    t1 = now_ms_clock(CLOCK_MONOTONIC);
+    c1 = now_ms_clock(CLOCK_PROCESS_CPUTIME_ID);
+    x->clean = ivcsw() == cs;
+    if (failed_call(res, what)) {
         c->failed[s] = 1;
         return 1;
     }
-    *ms = t1 - t0;
-    *nw = *ms - (w1 - w0) * 1e-3;
+    if (stereo) {
+        CHECK(vpGeti(vpc, VP_STEREO_LEFT_WARP_TIME, &wl));
+        CHECK(vpGeti(vpc, VP_STEREO_RIGHT_WARP_TIME, &wr));
+        w1 = w0 + wl + wr;
+    } else {
+        CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w1));
+        set_view(0.0);
+    }
+    x->ms = t1 - t0;
+    x->nw = x->ms - (w1 - w0) * 1e-3;
+    x->cpu = c1 - c0;
     return 0;
 }
 
-static void eye_metrics(Cfg *c, int m, int e, const unsigned char *im,
+/*
+ * render_once, repeated while the render was switched out (on a busy
+ * machine that hits the longer renders more often, and medians do not
+ * remove it), at most MAX_TRIES times; if every try was, the fastest.
+ */
+static int render_slot(Cfg *c, int s, double op, unsigned char *l,
+                       unsigned char *r, Sample *x)
+{
+    Sample y;
+    int tries = 0;
+
+    x->ms = INFINITY;
+    do {
+        if (render_once(c, s, op, l, r, &y))
+            return 1;
+        if (y.clean || y.ms < x->ms)
+            *x = y;
+    } while (!y.clean && ++tries < MAX_TRIES);
+    nrender++;
+    nrepeat += tries;
+    nstill += !y.clean;
+    return 0;
+}
+
+/* Quality of im against ref into q[N_PSL + e] ... (e: 0 left, 1 right) */
+static void eye_metrics(double *q, int e, const unsigned char *im,
                         const unsigned char *ref)
 {
-    c->psnr[m][e] = bm_psnr(im, ref, IMG, IMG, IMG);
-    c->fg[m][e] = bm_psnr_fg(im, ref, IMG, IMG, IMG);
-    c->ssim[m][e] = bm_ssim(im, ref, IMG, IMG, IMG);
-    c->maxe[m][e] = bm_max_error(im, ref, IMG, IMG, IMG);
+    q[N_PSL + e] = bm_psnr(im, ref, IMG, IMG, IMG);
+    q[N_FGL + e] = bm_psnr_fg(im, ref, IMG, IMG, IMG);
+    q[N_SSL + e] = bm_ssim(im, ref, IMG, IMG, IMG);
+    q[N_MEL + e] = bm_max_error(im, ref, IMG, IMG, IMG);
 }
 
 /* The untimed pass: warm-up, images, metrics, counters, policies. */
 static void quality_pass(Cfg *c, double op)
 {
-    double ms, nw;
-    int m, e, have_ref;
+    Sample x;
+    double base[NNUM];
+    int m, i, n[3];
 
-    for (m = 0; m < NPAIR; m++)
-        for (e = 0; e < 2; e++) {
-            c->psnr[m][e] = c->fg[m][e] = c->ssim[m][e] = NAN;
-            c->maxe[m][e] = -1;
-        }
-    c->copy_psnr = c->copy_fg = c->copy_ssim = NAN;
-    c->single_diff[0] = c->single_diff[1] = -1;
-    have_ref = render_slot(c, 0, op, ref_l, ref_r, &ms, &nw) == 0;
-    for (m = 0; m < NPAIR; m++) {
+    for (i = 0; i < NNUM; i++)
+        base[i] = NAN;
+    for (m = 0; m < NPAIR; m++) {       /* SEPARATE first: the reference */
         unsigned char *l = m ? img_l : ref_l, *r = m ? img_r : ref_r;
-        if (m > 0 && render_slot(c, m, op, l, r, &ms, &nw))
-            continue;
-        if (m == 0 && !have_ref)
+        double *q = c->num[m];
+        memcpy(q, base, sizeof(base));
+        if (render_slot(c, m, op, l, r, &x))
             continue;
         CHECK(vpGeti(vpc, VP_STEREO_AXIS_POLICY, &c->policy[m]));
-        CHECK(vpGeti(vpc, VP_STEREO_LEFT_COMPOSITES, &c->cnt[m][0]));
-        CHECK(vpGeti(vpc, VP_STEREO_RIGHT_COMPOSITES, &c->cnt[m][1]));
-        CHECK(vpGeti(vpc, VP_STEREO_SEGMENT_COMPOSITES, &c->cnt[m][2]));
-        c->hash[m] = fnv1a(l, r);
-        if (have_ref) {
-            eye_metrics(c, m, 0, l, ref_l);
-            eye_metrics(c, m, 1, r, ref_r);
+        CHECK(vpGeti(vpc, VP_STEREO_LEFT_COMPOSITES, &n[0]));
+        CHECK(vpGeti(vpc, VP_STEREO_RIGHT_COMPOSITES, &n[1]));
+        CHECK(vpGeti(vpc, VP_STEREO_SEGMENT_COMPOSITES, &n[2]));
+        for (i = 0; i < 3; i++)
+            q[N_CL + i] = n[i];
+        if (!c->failed[0]) {
+            eye_metrics(q, 0, l, ref_l);
+            eye_metrics(q, 1, r, ref_r);
         }
     }
-    if (render_slot(c, S_LEFT, op, one_l, NULL, &ms, &nw) == 0 &&
-        render_slot(c, S_RIGHT, op, one_r, NULL, &ms, &nw) == 0) {
-        c->hash[S_LEFT] = fnv1a(one_l, one_r);
-        c->hash[S_RIGHT] = c->hash[S_LEFT];
-        if (have_ref) {
-            c->single_diff[0] = bm_max_error(one_l, ref_l, IMG, IMG, IMG);
-            c->single_diff[1] = bm_max_error(one_r, ref_r, IMG, IMG, IMG);
-        }
+    if (c->failed[0])
+        return;
+    /* per configuration: the copy baseline and single vs SEPARATE */
+    base[N_CPS] = bm_psnr(ref_l, ref_r, IMG, IMG, IMG);
+    base[N_CFG] = bm_psnr_fg(ref_l, ref_r, IMG, IMG, IMG);
+    base[N_CSS] = bm_ssim(ref_l, ref_r, IMG, IMG, IMG);
+    if (render_slot(c, S_LEFT, op, one_l, NULL, &x) == 0 &&
+        render_slot(c, S_RIGHT, op, one_r, NULL, &x) == 0) {
+        base[N_SDL] = bm_max_error(one_l, ref_l, IMG, IMG, IMG);
+        base[N_SDR] = bm_max_error(one_r, ref_r, IMG, IMG, IMG);
     }
-    if (have_ref) {
-        c->copy_psnr = bm_psnr(ref_l, ref_r, IMG, IMG, IMG);
-        c->copy_fg = bm_psnr_fg(ref_l, ref_r, IMG, IMG, IMG);
-        c->copy_ssim = bm_ssim(ref_l, ref_r, IMG, IMG, IMG);
-    }
+    for (m = 0; m < NPAIR; m++)
+        for (i = N_CPS; i <= N_SDR; i++)
+            c->num[m][i] = base[i];
 }
 
+/* He and Kaufman's timesaving, T_right as the denominator */
+static double timesaving(double pair, double left, double right)
+{
+    return 1.0 - (pair - left) / right;
+}
+
+/* The medians of the samples into c->num. */
 static void summarize(Cfg *c, int reps)
 {
-    int s;
+    double md[NSLOT], nw[NSLOT], cp[NSLOT], ok[NSLOT], *v;
+    int s, r, k;
+
+    if ((v = malloc(sizeof(double) * 3 * (size_t)reps)) == NULL)
+        exit(1);
     for (s = 0; s < NSLOT; s++) {
-        c->med[s] = c->failed[s] ? NAN : median(c->t[s], reps);
-        c->mednw[s] = c->failed[s] ? NAN : median(c->tnw[s], reps);
+        for (r = k = 0; r < reps; r++) {
+            const Sample *x = &c->smp[s][r];
+            v[r] = x->ms;
+            v[reps + r] = x->nw;
+            v[2 * reps + r] = x->cpu;
+            k += x->clean;
+        }
+        md[s] = c->failed[s] ? NAN : median(v, reps);
+        nw[s] = c->failed[s] ? NAN : median(v + reps, reps);
+        cp[s] = c->failed[s] ? NAN : median(v + 2 * reps, reps);
+        ok[s] = (double)k / reps;
     }
+    free(v);
     for (s = 0; s < NPAIR; s++) {
-        c->v[s] = 1.0 - (c->med[s] - c->med[S_LEFT]) / c->med[S_RIGHT];
-        c->vnw[s] = 1.0 - (c->mednw[s] - c->mednw[S_LEFT]) /
-                    c->mednw[S_RIGHT];
+        double *q = c->num[s];
+        q[N_TP] = md[s];
+        q[N_TL] = md[S_LEFT];
+        q[N_TR] = md[S_RIGHT];
+        q[N_WP] = md[s] - nw[s];
+        q[N_WL] = md[S_LEFT] - nw[S_LEFT];
+        q[N_WR] = md[S_RIGHT] - nw[S_RIGHT];
+        q[N_V] = timesaving(md[s], md[S_LEFT], md[S_RIGHT]);
+        q[N_VNW] = timesaving(nw[s], nw[S_LEFT], nw[S_RIGHT]);
+        q[N_FAIL] = c->failed[s] || c->failed[S_LEFT] || c->failed[S_RIGHT];
+        q[N_CTP] = cp[s];
+        q[N_CTL] = cp[S_LEFT];
+        q[N_CTR] = cp[S_RIGHT];
+        q[N_VCPU] = timesaving(cp[s], cp[S_LEFT], cp[S_RIGHT]);
+        q[N_CLEAN] = fmin(ok[s], fmin(ok[S_LEFT], ok[S_RIGHT]));
     }
 }
-
-/* The numbers reported for one (configuration, mode), in CSV order. */
-enum { N_TP, N_TL, N_TR, N_WP, N_WL, N_WR, N_V, N_VNW, N_PSL, N_PSR, N_FGL,
-       N_FGR, N_SSL, N_SSR, N_MEL, N_MER, N_CL, N_CR, N_CS, N_CPS, N_CFG,
-       N_CSS, N_SDL, N_SDR, N_UNST, N_WMIS, N_FAIL, NNUM };
 
 static const char *csv_header =
     "volume,opacity,angle,yaw,mode,axes,reps,t_pair_ms,t_left_ms,"
@@ -310,23 +367,8 @@ static const char *csv_header =
     "psnr_left,psnr_right,psnr_fg_left,psnr_fg_right,ssim_left,ssim_right,"
     "maxerr_left,maxerr_right,left_composites,right_composites,"
     "segment_composites,copy_psnr,copy_psnr_fg,copy_ssim,"
-    "single_vs_separate_left,single_vs_separate_right,unstable,"
-    "warp_mismatch,failed\n";
-
-static void cfg_numbers(const Cfg *c, int m, double *s)
-{
-    double v[NNUM] = {
-        c->med[m], c->med[S_LEFT], c->med[S_RIGHT],
-        c->med[m] - c->mednw[m], c->med[S_LEFT] - c->mednw[S_LEFT],
-        c->med[S_RIGHT] - c->mednw[S_RIGHT], c->v[m], c->vnw[m],
-        c->psnr[m][0], c->psnr[m][1], c->fg[m][0], c->fg[m][1],
-        c->ssim[m][0], c->ssim[m][1], c->maxe[m][0], c->maxe[m][1],
-        c->cnt[m][0], c->cnt[m][1], c->cnt[m][2], c->copy_psnr, c->copy_fg,
-        c->copy_ssim, c->single_diff[0], c->single_diff[1],
-        c->unstable[m] || c->unstable[S_LEFT], c->warp_mismatch[m],
-        c->failed[m] || c->failed[S_LEFT] || c->failed[S_RIGHT] };
-    memcpy(s, v, sizeof(v));
-}
+    "single_vs_separate_left,single_vs_separate_right,failed,cpu_pair_ms,"
+    "cpu_left_ms,cpu_right_ms,V_cpu,clean_fraction\n";
 
 /* Medians over the off-axis yaws (max errors and flags: the worst). */
 static void offaxis_numbers(const Cfg *cfg, int m, double *out)
@@ -335,19 +377,23 @@ static void offaxis_numbers(const Cfg *cfg, int m, double *out)
     int i, y, n = 0;
     for (y = 0; y < NYAW; y++)
         if (yaws[y] != YAW_SPLIT)
-            cfg_numbers(&cfg[y], m, s[n++]);
+            memcpy(s[n++], cfg[y].num[m], sizeof(s[0]));
     for (i = 0; i < NNUM; i++) {
         for (y = 0; y < n; y++)
             col[y] = s[y][i];
         out[i] = median(col, n);
-        if (i == N_MEL || i == N_MER || i >= N_SDL)
-            for (y = 0, out[i] = col[0]; y < n; y++)
-                out[i] = col[y] > out[i] ? col[y] : out[i];
+        if (i == N_MEL || i == N_MER || (i >= N_SDL && i <= N_FAIL))
+            for (y = 0, out[i] = NAN; y < n; y++)
+                out[i] = fmax(out[i], col[y]);      /* NaNs ignored */
+        if (i == N_CLEAN)
+            for (y = 0, out[i] = NAN; y < n; y++)
+                out[i] = fmin(out[i], col[y]);
     }
     /* V from the summary times themselves, so each row is consistent */
-    out[N_V] = 1.0 - (out[N_TP] - out[N_TL]) / out[N_TR];
-    out[N_VNW] = 1.0 - ((out[N_TP] - out[N_WP]) - (out[N_TL] - out[N_WL])) /
-                 (out[N_TR] - out[N_WR]);
+    out[N_V] = timesaving(out[N_TP], out[N_TL], out[N_TR]);
+    out[N_VNW] = timesaving(out[N_TP] - out[N_WP], out[N_TL] - out[N_WL],
+                            out[N_TR] - out[N_WR]);
+    out[N_VCPU] = timesaving(out[N_CTP], out[N_CTL], out[N_CTR]);
 }
 
 static const char *policy_name(int p)
@@ -360,15 +406,15 @@ static void print_row(const char *label, const double *s, int policy)
 {
     char me[16];
     if (s[N_FAIL] > 0) {
-        printf("  %-10s FAILED (see the messages above)\n", label);
+        printf("  %-10s FAILED (see the error messages)\n", label);
         return;
     }
     snprintf(me, sizeof(me), "%.0f/%.0f", s[N_MEL], s[N_MER]);
-    printf("  %-10s %7.3f %7.3f %7.3f %6.1f %6.1f %6.1f %6.1f %6.1f %7.4f "
-           "%7.4f %7s %9.0f %9.0f %9.0f  %s\n", label, s[N_TP], s[N_TL],
-           s[N_TR], 100 * s[N_V], 100 * s[N_VNW], s[N_PSL], s[N_PSR],
-           s[N_FGR], s[N_SSL], s[N_SSR], me, s[N_CL], s[N_CR], s[N_CS],
-           policy_name(policy));
+    printf("  %-10s %6.3f %6.3f %6.3f %6.1f %6.1f %6.1f %4.0f %6.1f %6.1f "
+           "%6.1f %7.4f %7.4f %7s %7.0f %7.0f %7.0f  %s\n", label, s[N_TP],
+           s[N_TL], s[N_TR], 100 * s[N_V], 100 * s[N_VNW], 100 * s[N_VCPU],
+           100 * s[N_CLEAN], s[N_PSL], s[N_PSR], s[N_FGR], s[N_SSL],
+           s[N_SSR], me, s[N_CL], s[N_CR], s[N_CS], policy_name(policy));
 }
 
 static void csv_row(FILE *f, const char *vol, double op, double ang,
@@ -395,10 +441,11 @@ static void report(Cfg *cfg, double op, double ang, const char *vol,
     int y, m;
 
     printf("\n## O = %.1f, A = %g deg: medians over yaws 30, 60, 130, 200, "
-           "300 (maxE L/R: worst)\n  %-10s %7s %7s %7s %6s %6s %6s %6s %6s "
-           "%7s %7s %7s %9s %9s %9s  %s\n", op, ang, "mode", "Tpair",
-           "Tleft", "Tright", "V%", "Vnw%", "PSNR_L", "PSNR_R", "fg_R",
-           "SSIM_L", "SSIM_R", "maxE", "comp_L", "comp_R", "segs", "axes");
+           "300 (maxE L/R: worst; ok%%: lowest)\n  %-10s %6s %6s %6s %6s "
+           "%6s %6s %4s %6s %6s %6s %7s %7s %7s %7s %7s %7s  %s\n", op, ang,
+           "mode", "Tpair", "Tleft", "Tright", "V%", "Vnw%", "Vcpu%", "ok%",
+           "PSNR_L", "PSNR_R", "fg_R", "SSIM_L", "SSIM_R", "maxE", "comp_L",
+           "comp_R", "segs", "axes");
     for (m = 0; m < NPAIR; m++) {
         offaxis_numbers(cfg, m, s);
         pt[m][0] = s[N_TP];
@@ -416,25 +463,18 @@ static void report(Cfg *cfg, double op, double ang, const char *vol,
         if (split || verbose)
             printf("  yaw %d%s: copy PSNR %.1f dB (fg %.1f), SSIM %.4f\n",
                    c->yaw, split ? " (the eyes may use different principal "
-                   "axes)" : "", c->copy_psnr, c->copy_fg, c->copy_ssim);
+                   "axes)" : "", c->num[0][N_CPS], c->num[0][N_CFG],
+                   c->num[0][N_CSS]);
         for (m = 0; m < NPAIR; m++) {
-            cfg_numbers(c, m, s);
-            csv_row(csv, vol, op, ang, yawbuf, m, reps, c->policy[m], s);
+            csv_row(csv, vol, op, ang, yawbuf, m, reps, c->policy[m],
+                    c->num[m]);
             if (split || verbose)
-                print_row(pairs[m].name, s, c->policy[m]);
-            /* anything odd, whether or not -v */
-            if (s[N_UNST] > 0)
-                printf("  ! yaw %d: %s or the single renders gave different"
-                       " images in different repetitions\n", c->yaw,
-                       pairs[m].name);
-            if (s[N_WMIS] > 0)
-                printf("  ! yaw %d: %s: VPTIMER_WARP delta != LEFT+RIGHT_"
-                       "WARP_TIME\n", c->yaw, pairs[m].name);
+                print_row(pairs[m].name, c->num[m], c->policy[m]);
         }
-        if (c->single_diff[0] > 0 || c->single_diff[1] > 0)
+        if (c->num[0][N_SDL] > 0 || c->num[0][N_SDR] > 0)
             printf("  ! yaw %d: SEPARATE differs from the single renders by "
-                   "up to %d/%d (L/R)\n", c->yaw, c->single_diff[0],
-                   c->single_diff[1]);
+                   "up to %.0f/%.0f (L/R)\n", c->yaw, c->num[0][N_SDL],
+                   c->num[0][N_SDR]);
     }
 }
 
@@ -446,13 +486,29 @@ static double nice_step(double lo, double hi)
          : 10 * p;
 }
 
+static void svg_text(FILE *f, double x, double y, const char *anchor,
+                     const char *fill, const char *text)
+{
+    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"%s\" fill=\"%s\">"
+            "%s</text>\n", x, y, anchor, fill, text);
+}
+
+static void svg_line(FILE *f, double x1, double y1, double x2, double y2,
+                     const char *stroke, int dashed)
+{
+    fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+            "stroke=\"%s\"%s/>\n", x1, y1, x2, y2, stroke,
+            dashed ? " stroke-dasharray=\"5,4\"" : "");
+}
+
 static int write_svg(const char *path, double pt[NOPAC][NANG][NPAIR][2],
                      double copy[NOPAC][NANG], const char *vol)
 {
     static const char *colours[4] = { "#1f77b4", "#d62728", "#2ca02c",
                                       "#9467bd" };
     const double W = 760, H = 500, L = 70, R = 170, T = 50, B = 60;
-    double xmax = 0, ylo = 1e9, yhi = -1e9, step, v, top;
+    double xmax = 0, ylo = 1e9, yhi = -1e9, step, v, top, band;
+    char buf[160];
     int o, a, m, k;
     FILE *f = fopen(path, "w");
 
@@ -474,69 +530,64 @@ static int write_svg(const char *path, double pt[NOPAC][NANG][NPAIR][2],
         ylo = yhi = 40;
     ylo = floor(ylo - 2);
     yhi = ceil(yhi + 2);
-    top = yhi + (yhi - ylo) * 0.16;         /* band for "exact" (inf) */
+    top = yhi + (yhi - ylo) * 0.16;         /* a band for "exact" (inf) */
+    band = yhi + 0.7 * (top - yhi);
 #define SX(x) (L + (x) / xmax * (W - L - R))
 #define SY(y) (H - B - ((y) - ylo) / (top - ylo) * (H - T - B))
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" "
             "height=\"%.0f\" font-family=\"sans-serif\" font-size=\"11\">\n"
-            "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n", W, H);
-    fprintf(f, "<text x=\"%.0f\" y=\"22\" font-size=\"14\">vpRenderStereo "
-            "on %s 256x256: pair time vs right-eye PSNR</text>\n<text x=\"%.0f"
-            "\" y=\"38\" fill=\"#555\">medians over yaws 30, 60, 130, 200, "
-            "300; PSNR against VP_STEREO_SEPARATE; dashed: copy left as "
-            "right</text>\n", L, vol, L);
-    fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
-            "fill=\"none\" stroke=\"black\"/>\n", L, (double)T, W - L - R,
-            H - T - B);
-    step = nice_step(0, xmax);
-    for (v = 0; v <= xmax + 1e-9; v += step)
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-                "stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" text-anchor="
-                "\"middle\">%g</text>\n", SX(v), (double)T, SX(v), H - B,
-                SX(v), H - B + 15, v);
+            "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n<rect "
+            "x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none"
+            "\" stroke=\"black\"/>\n", W, H, L, T, W - L - R, H - T - B);
+    snprintf(buf, sizeof(buf), "vpRenderStereo, %s 256x256: time of the "
+             "pair against right-eye PSNR", vol);
+    svg_text(f, L, 22, "start", "black", buf);
+    svg_text(f, L, 38, "start", "#555", "medians over yaws 30, 60, 130, "
+             "200, 300; PSNR against VP_STEREO_SEPARATE; dashed: copy left "
+             "as right");
+    for (step = nice_step(0, xmax), v = 0; v <= xmax + 1e-9; v += step) {
+        svg_line(f, SX(v), T, SX(v), H - B, "#ddd", 0);
+        snprintf(buf, sizeof(buf), "%g", v);
+        svg_text(f, SX(v), H - B + 15, "middle", "black", buf);
+    }
     step = nice_step(ylo, yhi);
-    for (v = ceil(ylo / step) * step; v <= yhi + 1e-9; v += step)
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-                "stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" text-anchor="
-                "\"end\">%g</text>\n", L, SY(v), W - R, SY(v), L - 5,
-                SY(v) + 4, v);
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">exact"
-            "</text><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-            "stroke=\"#999\"/>\n", L - 5, SY(yhi + 0.7 * (top - yhi)) + 4, L,
-            SY(yhi), W - R, SY(yhi));
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time of "
-            "the pair (ms, median)</text>\n<text transform=\"translate(18,"
-            "%.1f) rotate(-90)\" text-anchor=\"middle\">right-eye PSNR (dB)"
-            "</text>\n", (L + W - R) / 2, H - 20, (T + H - B) / 2);
+    for (v = ceil(ylo / step) * step; v <= yhi + 1e-9; v += step) {
+        svg_line(f, L, SY(v), W - R, SY(v), "#ddd", 0);
+        snprintf(buf, sizeof(buf), "%g", v);
+        svg_text(f, L - 5, SY(v) + 4, "end", "black", buf);
+    }
+    svg_line(f, L, SY(yhi), W - R, SY(yhi), "#999", 0);
+    svg_text(f, L - 5, SY(band) + 4, "end", "black", "exact");
+    svg_text(f, (L + W - R) / 2, H - 20, "middle", "black",
+             "time of the pair (ms, median)");
+    fprintf(f, "<text transform=\"translate(18,%.1f) rotate(-90)\" text-"
+            "anchor=\"middle\">right-eye PSNR (dB)</text>\n", (T + H - B) / 2);
     for (o = 0, k = 0; o < NOPAC; o++)
         for (a = 0; a < NANG; a++, k++) {
             const char *col = colours[k];
             if (isfinite(copy[o][a]))
-                fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\""
-                        "%.1f\" stroke=\"%s\" stroke-dasharray=\"5,4\"/>\n",
-                        L, SY(copy[o][a]), W - R, SY(copy[o][a]), col);
+                svg_line(f, L, SY(copy[o][a]), W - R, SY(copy[o][a]), col, 1);
             for (m = 0; m < NPAIR; m++) {
                 double x = pt[o][a][m][0], y = pt[o][a][m][1];
-                if (!isfinite(x) || isnan(y))
+                int exact = isinf(y) && y > 0;
+                if (!isfinite(x) || !(isfinite(y) || exact))
                     continue;
-                if (!isfinite(y))
-                    y = yhi + 0.7 * (top - yhi);    /* exact: the top band */
+                y = exact ? band : y;
                 fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\""
-                        "%s\"/><text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">%s"
-                        "</text>\n", SX(x), SY(y), col, SX(x) + 6,
-                        SY(y) - 4 + (isfinite(pt[o][a][m][1]) ? 0 : 9 * k),
-                        col, pairs[m].tag);
+                        "%s\"/>\n", SX(x), SY(y), col);
+                /* exact points of all series share a height: stagger */
+                svg_text(f, SX(x) + 6, SY(y) - 4 + (exact ? 9 * k : 0),
+                         "start", col, pairs[m].tag);
             }
             fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\""
-                    "/><text x=\"%.1f\" y=\"%.1f\">O = %.1f, A = %g deg"
-                    "</text>\n", W - R + 15, T + 10 + 18.0 * k, col,
-                    W - R + 24, T + 14 + 18.0 * k, opacities[o], angles[a]);
+                    "/>\n", W - R + 15, T + 10 + 18.0 * k, col);
+            snprintf(buf, sizeof(buf), "O = %.1f, A = %g deg", opacities[o],
+                     angles[a]);
+            svg_text(f, W - R + 24, T + 14 + 18.0 * k, "start", "black", buf);
         }
-    for (k = 0; k < 3; k++)
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" fill=\"#555\">%s</text>\n",
-                W - R + 10, T + 100 + 14.0 * k, (const char *[]){ "SEP "
-                "separate, L left eye,", "M middle eye; -N nearest,",
-                "-L linear re-projection" }[k]);
+    svg_text(f, W - R + 10, T + 100, "start", "#555", "SEP separate,");
+    svg_text(f, W - R + 10, T + 114, "start", "#555", "L- left eye, M- middle");
+    svg_text(f, W - R + 10, T + 128, "start", "#555", "-N nearest, -L linear");
 #undef SX
 #undef SY
     fputs("</svg>\n", f);
@@ -559,7 +610,8 @@ int main(int argc, char **argv)
     Voxel *voxels;
     Cfg cfg[NCFG];
     double pt[NOPAC][NANG][NPAIR][2];
-    double copy[NOPAC][NANG], *block, t0;
+    double copy[NOPAC][NANG], t0;
+    Sample *block;
     FILE *csv;
 
     for (i = 1; i < argc; i++) {
@@ -599,7 +651,7 @@ int main(int argc, char **argv)
     }
     nvox = xl * yl * zl;
     voxels = calloc((size_t)nvox, sizeof(Voxel));
-    block = malloc(sizeof(double) * (size_t)reps * NCFG * NSLOT * 2);
+    block = malloc(sizeof(Sample) * (size_t)reps * NCFG * NSLOT);
     if (voxels == NULL || block == NULL) {
         fprintf(stderr, "bench_stereo: out of memory\n");
         return 1;
@@ -655,8 +707,9 @@ int main(int argc, char **argv)
     printf("# bench_stereo: %s %dx%dx%d, %dx%d VP_LUMINANCE, "
            "VP_MAX_RAY_OPACITY 0.95, %d timed reps after 1 warm-up, "
            "configurations interleaved\n# times in ms (medians), V = 1 - "
-           "(Tpair - Tleft)/Tright, Vnw the same without warp time; "
-           "quality vs VP_STEREO_SEPARATE\n", vol, xl, yl, zl, IMG, IMG, reps);
+           "(Tpair - Tleft)/Tright, Vnw without warp time, Vcpu from CPU "
+           "time; ok%% = share of samples not switched out; quality vs "
+           "VP_STEREO_SEPARATE\n", vol, xl, yl, zl, IMG, IMG, reps);
 
     for (o = 0; o < NOPAC; o++) {
         double op = opacities[o];
@@ -664,17 +717,16 @@ int main(int argc, char **argv)
         CHECK(vpRamp(density_ramp, (int)sizeof(float), 3, density_x,
                      density_y));
         CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * op));
-        t0 = now_ms();
+        t0 = now_ms_clock(CLOCK_MONOTONIC);
         CHECK(vpClassifyVolume(vpc));
         printf("\n# O = %.1f (min voxel opacity %.3f): vpClassifyVolume "
-               "%.1f ms\n", op, 0.05 * op, now_ms() - t0);
+               "%.1f ms\n", op, 0.05 * op, now_ms_clock(CLOCK_MONOTONIC) - t0);
         memset(cfg, 0, sizeof(cfg));
         for (k = 0; k < NCFG; k++) {
             cfg[k].angle = angles[k / NYAW];
             cfg[k].yaw = yaws[k % NYAW];
             for (s = 0; s < NSLOT; s++) {
-                cfg[k].t[s] = block + ((size_t)k * NSLOT + s) * 2 * reps;
-                cfg[k].tnw[s] = cfg[k].t[s] + reps;
+                cfg[k].smp[s] = block + ((size_t)k * NSLOT + s) * reps;
             }
         }
         /* configurations are yaw-major so the shade table changes rarely */
@@ -683,6 +735,7 @@ int main(int argc, char **argv)
             for (a = 0; a < NANG; a++)
                 quality_pass(&cfg[a * NYAW + y], op);
         }
+        nrender = nrepeat = nstill = 0;
         for (r = 0; r < reps; r++) {
             CHECK(vpClearTimer(vpc, VPTIMER_WARP));
             for (y = 0; y < NYAW; y++) {
@@ -690,26 +743,21 @@ int main(int argc, char **argv)
                 for (a = 0; a < NANG; a++) {
                     Cfg *c = &cfg[a * NYAW + y];
                     for (i = 0; i < NSLOT; i++) {
-                        double ms, nw;
+                        Sample x = { NAN, NAN, NAN, 0 };
                         s = (i + r) % NSLOT;
                         if (c->failed[s] || render_slot(c, s, op,
                                 s < NPAIR ? img_l : s == S_LEFT ? one_l
-                                : one_r, img_r, &ms, &nw)) {
-                            c->t[s][r] = c->tnw[s][r] = NAN;
-                            continue;
-                        }
-                        c->t[s][r] = ms;
-                        c->tnw[s][r] = nw;
-                        if (s < NPAIR && fnv1a(img_l, img_r) != c->hash[s])
-                            c->unstable[s] = 1;
+                                : one_r, img_r, &x))
+                            x.ms = x.nw = x.cpu = NAN;
+                        c->smp[s][r] = x;
                     }
-                    if (!c->failed[S_LEFT] && !c->failed[S_RIGHT] &&
-                        fnv1a(one_l, one_r) != c->hash[S_LEFT])
-                        c->unstable[S_LEFT] = c->unstable[S_RIGHT] = 1;
                 }
             }
         }
 
+        printf("# %ld timed renders; %ld repeated after an involuntary "
+               "context switch; %ld still switched out after %d tries\n",
+               nrender, nrepeat, nstill, MAX_TRIES);
         for (k = 0; k < NCFG; k++)
             summarize(&cfg[k], reps);
         for (a = 0; a < NANG; a++)

@@ -405,6 +405,47 @@ static int render_stereo(Scene *s, const Options *o, double mono_ms)
            "%.2fx one mono frame, angle %g deg\n",
            ms, o->frames, first, mono_ms > 0.0 ? ms / mono_ms : 0.0,
            o->angle);
+    {
+        /* V = 1 - (T_pair - T_left) / T_right, He and Kaufman's timesaving,
+         * with each eye timed alone as vpRenderClassifiedVolume after
+         * VIEW = Ry(+-a/2) VIEW */
+        double te[2] = { 0.0, 0.0 };
+        void *saved = NULL;
+        vpMatrix4 view;
+        int eye, cur = VP_MODEL, concat = VP_CONCAT_RIGHT;
+        if (vpGetp(s->vpc, VP_IMAGE, &saved) == VP_OK &&
+            vpGetMatrix(s->vpc, VP_VIEW, view) == VP_OK &&
+            vpGeti(s->vpc, VP_CURRENT_MATRIX, &cur) == VP_OK &&
+            vpGeti(s->vpc, VP_CONCAT_MODE, &concat) == VP_OK) {
+            for (eye = 0; eye < 2; eye++) {
+                vpCurrentMatrix(s->vpc, VP_VIEW);
+                vpSeti(s->vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT);
+                vpRotate(s->vpc, VP_Y_AXIS, eye == 0 ? 0.5 * o->angle
+                                                     : -0.5 * o->angle);
+                vpSetImage(s->vpc, eye == 0 ? left : right, w, h, w,
+                           VP_LUMINANCE);
+                for (f = 0; f < o->frames; f++) {
+                    t0 = now_ms();
+                    if (failed(vpRenderClassifiedVolume(s->vpc),
+                               "vpRenderClassifiedVolume"))
+                        goto done;
+                    t[f] = now_ms() - t0;
+                }
+                te[eye] = median(t, o->frames);
+                vpSetMatrix(s->vpc, view);
+            }
+            vpSeti(s->vpc, VP_CONCAT_MODE, concat);
+            vpCurrentMatrix(s->vpc, cur);
+            vpSetImage(s->vpc, saved, w, h, w, VP_LUMINANCE);
+            if (te[1] > 0.0)
+                printf("stereo:   left eye alone %.3f ms, right eye alone "
+                       "%.3f ms: timesaving V = %.2f\n", te[0], te[1],
+                       1.0 - (ms - te[0]) / te[1]);
+            /* the images written are the pair's */
+            if (failed(vpRenderStereo(s->vpc, left, right), "vpRenderStereo"))
+                goto done;
+        }
+    }
     if (vpGeti(s->vpc, VP_STEREO_AXIS_POLICY, &policy) == VP_OK)
         printf("stereo:   %s\n",
                policy == VP_STEREO_SHARED_AXIS ? "both eyes on one principal axis"
