@@ -42,6 +42,9 @@ libvolpack_core_la_SOURCES = \
 	src/render.c \
 	src/stereo.c \
 	src/file.c \
+	src/brute.c \
+	src/extract.c \
+	src/resample.c \
 	src/unimpl.c
 libvolpack_core_la_LIBADD = $(LIBM)
 
@@ -155,7 +158,9 @@ VP_UNIT_TESTS = \
 	test/test_render \
 	test/test_reference \
 	test/test_stereo \
-	test/test_file
+	test/test_file \
+	test/test_brute \
+	test/test_utils
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh
 
@@ -189,6 +194,12 @@ test_test_stereo_LDFLAGS = -no-install
 test_test_file_SOURCES = test/test_file.c
 test_test_file_LDADD = $(VP_TEST_LIBS)
 test_test_file_LDFLAGS = -no-install
+test_test_brute_SOURCES = test/test_brute.c
+test_test_brute_LDADD = $(VP_TEST_LIBS)
+test_test_brute_LDFLAGS = -no-install
+test_test_utils_SOURCES = test/test_utils.c
+test_test_utils_LDADD = $(VP_TEST_LIBS)
+test_test_utils_LDFLAGS = -no-install
 endif
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh
 

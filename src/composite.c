@@ -152,6 +152,11 @@ void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
     ka->weight_off = vpc->num_materials > 1
                          ? vpc->field_offset[vpc->weight_field] : 0;
     ka->nm = vpc->num_materials;
+    ka->color_max = vpc->field_max[vpc->color_field] > 0
+                        ? (unsigned)vpc->field_max[vpc->color_field] : 0;
+    ka->weight_max = vpc->num_materials > 1 &&
+                             vpc->field_max[vpc->weight_field] > 0
+                         ? (unsigned)vpc->field_max[vpc->weight_field] : 0;
     ka->min_opacity = (float)vpc->min_opacity;
     ka->max_opacity = vpc->max_opacity;
     ka->dc = vpc->dc_enable;

@@ -28,6 +28,7 @@
         const float *t_;                                                   \
         float w_;                                                          \
         memcpy(&n_, (rec) + coff, 2);                                      \
+        if (n_ > cmax) n_ = (uint16_t)cmax;  /* data above its max */      \
         t_ = ctab + (size_t)n_ * KCH;                                      \
         (a) = (OPC)[(rec)[bpv1]];                                          \
         w_ = (a) * (SDC);                                                    \
@@ -43,8 +44,9 @@
         float w_, s_[KCH];                                                 \
         int m_, ch_;                                                       \
         memcpy(&n_, (rec) + coff, 2);                                      \
+        if (n_ > cmax) n_ = (uint16_t)cmax;  /* data above its max */      \
         t_ = ctab + (size_t)n_ * nm * KCH;                                 \
-        wt_ = wtab + (size_t)(rec)[woff] * nm;                             \
+        wt_ = wtab + (size_t)((rec)[woff] > wmax ? wmax : (rec)[woff]) * nm; \
         for (ch_ = 0; ch_ < KCH; ch_++) s_[ch_] = 0.0f;                    \
         for (m_ = 0; m_ < nm; m_++)                                        \
             for (ch_ = 0; ch_ < KCH; ch_++)                                \
@@ -78,8 +80,10 @@ static void KNAME(vpKArgs *ka)
     vpIntImage *ib = ka->ib;
     const int bpv = ka->bpv, bpv1 = ka->bpv - 1;
     const int coff = ka->color_off;
+    const unsigned cmax = ka->color_max;
 #if KSHADE == 1
     const int woff = ka->weight_off, nm = ka->nm;
+    const unsigned wmax = ka->weight_max;
     const float *wtab = ka->weight_table;
 #endif
 #if KSHADE != 2
@@ -99,6 +103,7 @@ static void KNAME(vpKArgs *ka)
     vpStereoTargets *st = ka->st;
 #endif
     (void)coff;
+    (void)cmax;
     (void)H;
     (void)direct;
 

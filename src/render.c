@@ -92,7 +92,8 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
     corner = base + v->depth_di * (ib->width - 1) +
              v->depth_dj * (ib->height - 1);
     if (corner > dmax) dmax = corner;
-    len = dmax / q + 2 > 1e7 ? 10000000 : (int)(dmax / q) + 2;
+    /* !(x <= y) also catches NaN from absurd matrices or settings */
+    len = !(dmax / q + 2 <= 1e6) ? 1000000 : (int)(dmax / q) + 2;
     if (len < 2) len = 2;
     if (vp_depth_cue_table(vpc, len) != VP_OK)
         return;
@@ -105,8 +106,10 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
             float f;
             if (px[CH] <= 0.0f)
                 continue;
-            idx = d > 0.0 ? (int)(d / q) : 0;
-            if (idx >= vpc->dc_table_len) idx = vpc->dc_table_len - 1;
+            /* compare in double: a huge depth/q must not overflow int */
+            idx = d > 0.0 ? (d / q < vpc->dc_table_len - 1
+                                 ? (int)(d / q) : vpc->dc_table_len - 1)
+                          : 0;
             f = vpc->dc_table[idx];
             for (ch = 0; ch < CH; ch++)
                 px[ch] *= f;

@@ -262,6 +262,7 @@ typedef struct {
     const float *opc;           /* opacity correction of v */
     const float *color_table, *weight_table;
     int color_off, weight_off, nm;
+    unsigned color_max, weight_max;  /* table rows - 1: indices clamp */
     float min_opacity;
     double max_opacity;
     int dc;                     /* depth cueing on */
