@@ -119,6 +119,23 @@ vpResult vp_check_raw_volume(vpContext *vpc)
             (uint64_t)vpc->ylen * (uint64_t)vpc->zlen;
     if (bytes != (uint64_t)vpc->raw_voxels_size || bytes > SIZE_MAX)
         return vp_error(vpc, VPERROR_BAD_VOLUME);
+    {
+        /* VolPack trusts the strides; we make sure every voxel they
+         * address lies inside the array (negative strides would start
+         * before it), so no reader can run off the application's data */
+        const int64_t lens[3] = { vpc->xlen, vpc->ylen, vpc->zlen };
+        const int64_t strides[3] = { vpc->xstride, vpc->ystride,
+                                     vpc->zstride };
+        int64_t last = vpc->raw_bytes_per_voxel;
+        int a;
+        for (a = 0; a < 3; a++) {
+            if (strides[a] < 0)
+                return vp_error(vpc, VPERROR_BAD_VOLUME);
+            last += (lens[a] - 1) * strides[a];
+        }
+        if (last > (int64_t)vpc->raw_voxels_size)
+            return vp_error(vpc, VPERROR_BAD_VOLUME);
+    }
     return VP_OK;
 }
 

@@ -502,6 +502,30 @@ static void test_callback_shader(void **state)
     vpDestroyContext(s.vpc);
 }
 
+/* Strides that reach outside the voxel array are refused (VolPack 1.0
+ * read past the application's buffer), and the context stays usable. */
+static void test_bad_strides(void **state)
+{
+    static scene s;
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    assert_int_equal(vpSetRawVoxels(s.vpc, s.vox, sizeof(s.vox),
+                                    sizeof(voxel), sizeof(voxel) * XL,
+                                    sizeof(voxel) * XL * YL * 2), VP_OK);
+    assert_int_equal(vpClassifyVolume(s.vpc), VPERROR_BAD_VOLUME);
+    assert_int_equal(vpSetRawVoxels(s.vpc, s.vox, sizeof(s.vox),
+                                    -(int)sizeof(voxel), sizeof(voxel) * XL,
+                                    sizeof(voxel) * XL * YL), VP_OK);
+    assert_int_equal(vpClassifyVolume(s.vpc), VPERROR_BAD_VOLUME);
+    assert_int_equal(vpGetError(s.vpc), VPERROR_BAD_VOLUME);
+    /* x-fastest strides in another order still fit: accepted */
+    assert_int_equal(vpSetRawVoxels(s.vpc, s.vox, sizeof(s.vox),
+                                    sizeof(voxel), sizeof(voxel) * XL,
+                                    sizeof(voxel) * XL * YL), VP_OK);
+    assert_int_equal(vpClassifyVolume(s.vpc), VP_OK);
+    vpDestroyContext(s.vpc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -513,6 +537,7 @@ int main(void)
         cmocka_unit_test(test_early_termination_saves_work),
         cmocka_unit_test(test_timers_and_errors),
         cmocka_unit_test(test_callback_shader),
+        cmocka_unit_test(test_bad_strides),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
