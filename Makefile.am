@@ -45,6 +45,8 @@ libvolpack_core_la_SOURCES = \
 	src/brute.c \
 	src/extract.c \
 	src/resample.c \
+	src/octree.c \
+	src/raw.c \
 	src/unimpl.c
 libvolpack_core_la_LIBADD = $(LIBM)
 
@@ -160,7 +162,8 @@ VP_UNIT_TESTS = \
 	test/test_stereo \
 	test/test_file \
 	test/test_brute \
-	test/test_utils
+	test/test_utils \
+	test/test_octree
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh
 
@@ -200,6 +203,9 @@ test_test_brute_LDFLAGS = -no-install
 test_test_utils_SOURCES = test/test_utils.c
 test_test_utils_LDADD = $(VP_TEST_LIBS)
 test_test_utils_LDFLAGS = -no-install
+test_test_octree_SOURCES = test/test_octree.c
+test_test_octree_LDADD = $(VP_TEST_LIBS)
+test_test_octree_LDFLAGS = -no-install
 endif
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh
 

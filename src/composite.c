@@ -352,11 +352,6 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
     st->row_su = su;
 }
 
-static void vp_stereo_row_end(vpStereoTargets *st)
-{
-    (void)st;
-}
-
 /* Whether target t can take no more samples through rendered pixel p of
  * this row: the pixel lies outside it, is opaque, or (nearest) would be
  * opaque once the open segment is composited onto it. */

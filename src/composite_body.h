@@ -230,9 +230,6 @@ static void KNAME(vpKArgs *ka)
                 SAMPLE_AND_COMPOSITE(p);
             }
             (void)prt; (void)prb; (void)crt; (void)crb;
-#if KSTEREO
-            vp_stereo_row_end(st);
-#endif
             (void)lnk_end;
         }
     }

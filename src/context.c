@@ -159,6 +159,7 @@ void vpDestroyContext(vpContext *vpc)
         return;
     /* Application arrays (voxels, tables, images) are not ours to free. */
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     vp_free(vpc, vpc->dc_table);
     vp_ibuf_free(vpc, &vpc->ibuf);
     vp_ibuf_free(vpc, &vpc->ibuf_right);
@@ -499,7 +500,7 @@ vpResult vpGeti(vpContext *vpc, int option, int *iptr)
         for (i = 0; i < vpc->num_clsfy_params; i++)
             iptr[i] = vpc->param_maxrange[i];
         break;
-    case VP_MMOCTREE_SIZE: *iptr = 0; break;   /* no octree support yet */
+    case VP_MMOCTREE_SIZE: *iptr = vp_octree_size(vpc); break;
     case VP_SHADOW: *iptr = vpc->enable_shadows; break;
     case VP_SHADOW_LIGHT: *iptr = vpc->shadow_light_num; break;
     case VP_SHADOW_WIDTH_HINT: *iptr = vpc->shadow_width_hint; break;

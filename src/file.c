@@ -25,7 +25,6 @@
 
 /* From rle.c; vp_internal.h is a fixed contract, so declared here (as in
  * classify.c). */
-vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 
 /* ---------------------------------------------------------------------
  * I/O through the callbacks.
@@ -36,7 +35,7 @@ vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 /* First allocation for data whose size comes from a header. */
 #define READ_STEP ((size_t)16 << 20)
 
-static int read_bytes(vpContext *vpc, int fd, void *buf, size_t n)
+int vp_read_bytes(vpContext *vpc, int fd, void *buf, size_t n)
 {
     unsigned char *p = buf;
 
@@ -51,7 +50,7 @@ static int read_bytes(vpContext *vpc, int fd, void *buf, size_t n)
     return 1;
 }
 
-static int write_bytes(vpContext *vpc, int fd, const void *buf, size_t n)
+int vp_write_bytes(vpContext *vpc, int fd, const void *buf, size_t n)
 {
     const unsigned char *p = buf;
 
@@ -75,13 +74,13 @@ static size_t pad8(size_t n)
 static int skip_bytes(vpContext *vpc, int fd, size_t n)
 {
     unsigned char junk[8];
-    return n <= sizeof junk ? read_bytes(vpc, fd, junk, n) : 0;
+    return n <= sizeof junk ? vp_read_bytes(vpc, fd, junk, n) : 0;
 }
 
 static int write_zeros(vpContext *vpc, int fd, size_t n)
 {
     static const unsigned char zeros[8];
-    return n <= sizeof zeros ? write_bytes(vpc, fd, zeros, n) : 0;
+    return n <= sizeof zeros ? vp_write_bytes(vpc, fd, zeros, n) : 0;
 }
 
 /*
@@ -102,7 +101,7 @@ static vpResult read_alloc(vpContext *vpc, int fd, size_t n, const char *use,
     for (;;) {
         unsigned char *p;
         size_t ncap;
-        if (!read_bytes(vpc, fd, buf + have, cap - have)) {
+        if (!vp_read_bytes(vpc, fd, buf + have, cap - have)) {
             vp_free(vpc, buf);
             return VPERROR_IO;
         }
@@ -204,9 +203,9 @@ vpResult vpStoreRawVolume(vpContext *vpc, int fd)
         hdr[RV_WORDS + nvf + f] = (uint32_t)vpc->field_offset[f];
         hdr[RV_WORDS + 2 * nvf + f] = (uint32_t)vpc->field_max[f];
     }
-    if (!write_bytes(vpc, fd, hdr,
+    if (!vp_write_bytes(vpc, fd, hdr,
                      sizeof(uint32_t) * (RV_WORDS + 3 * (size_t)nvf)) ||
-        !write_bytes(vpc, fd, vpc->raw_voxels, (size_t)vpc->raw_voxels_size))
+        !vp_write_bytes(vpc, fd, vpc->raw_voxels, (size_t)vpc->raw_voxels_size))
         return vp_error(vpc, VPERROR_IO);
     return VP_OK;
 }
@@ -290,12 +289,12 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    if (!read_bytes(vpc, fd, h, sizeof(uint32_t) * RV_WORDS))
+    if (!vp_read_bytes(vpc, fd, h, sizeof(uint32_t) * RV_WORDS))
         return vp_error(vpc, VPERROR_IO);
     if ((swap = check_magic(h, RV_WORDS, VP_RVFILE_MAGIC)) == 0 ||
         h[5] < 1 || h[5] >= VP_MAX_FIELDS)
         return vp_error(vpc, VPERROR_BAD_FILE);
-    if (!read_bytes(vpc, fd, h + RV_WORDS, sizeof(uint32_t) * 3 * h[5]))
+    if (!vp_read_bytes(vpc, fd, h + RV_WORDS, sizeof(uint32_t) * 3 * h[5]))
         return vp_error(vpc, VPERROR_IO);
     if (swap == 2)
         swap_words(h + RV_WORDS, 3 * h[5]);
@@ -325,6 +324,7 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
 
     /* Install.  The array is the application's from now on. */
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     vpc->xlen = l.xlen;
     vpc->ylen = l.ylen;
     vpc->zlen = l.zlen;
@@ -427,7 +427,7 @@ vpResult vpStoreClassifiedVolume(vpContext *vpc, int fd)
         h[CV_WORDS + 2 * nsf + f] = (uint32_t)vpc->field_max[f];
     }
     hbytes = sizeof(uint32_t) * (CV_WORDS + 3 * (size_t)nsf);
-    if (!write_bytes(vpc, fd, h, hbytes) ||
+    if (!vp_write_bytes(vpc, fd, h, hbytes) ||
         !write_zeros(vpc, fd, pad8(hbytes)))
         return vp_error(vpc, VPERROR_IO);
 
@@ -444,11 +444,11 @@ vpResult vpStoreClassifiedVolume(vpContext *vpc, int fd)
             offs[2 * k + 1] = (int32_t)(c->scan_data[s] * bpv);
         }
         obytes = sizeof(int32_t) * 2 * (size_t)c->klen;
-        if (!write_bytes(vpc, fd, c->runs, c->num_runs) ||
+        if (!vp_write_bytes(vpc, fd, c->runs, c->num_runs) ||
             !write_zeros(vpc, fd, pad8(c->num_runs)) ||
-            !write_bytes(vpc, fd, c->data, dbytes) ||
+            !vp_write_bytes(vpc, fd, c->data, dbytes) ||
             !write_zeros(vpc, fd, pad8(dbytes)) ||
-            !write_bytes(vpc, fd, offs, obytes) ||
+            !vp_write_bytes(vpc, fd, offs, obytes) ||
             !write_zeros(vpc, fd, pad8(obytes)))
             return vp_error(vpc, VPERROR_IO);
     }
@@ -575,7 +575,7 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    if (!read_bytes(vpc, fd, h, sizeof(uint32_t) * CV_WORDS))
+    if (!vp_read_bytes(vpc, fd, h, sizeof(uint32_t) * CV_WORDS))
         return vp_error(vpc, VPERROR_IO);
     if ((swap = check_magic(h, CV_WORDS, VP_CVFILE_MAGIC)) == 0 ||
         !dim_ok(h[1]) || !dim_ok(h[2]) || !dim_ok(h[3]) ||
@@ -584,7 +584,7 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
     swap = swap == 2;
     nsf = (int)h[5];
     hbytes = sizeof(uint32_t) * (CV_WORDS + 3 * (size_t)nsf);
-    if (!read_bytes(vpc, fd, h + CV_WORDS, hbytes - 4 * CV_WORDS) ||
+    if (!vp_read_bytes(vpc, fd, h + CV_WORDS, hbytes - 4 * CV_WORDS) ||
         !skip_bytes(vpc, fd, pad8(hbytes)))
         return vp_error(vpc, VPERROR_IO);
     if (swap)
@@ -674,6 +674,7 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
                      vpc->field_max[f] == fmax[f];
     vp_destroy_classified(vpc);
     if (!compatible) {
+        vp_destroy_octree(vpc);
         vpc->raw_voxels = NULL;
         vpc->raw_voxels_size = 0;
         vpc->xstride = vpc->ystride = vpc->zstride = 0;
@@ -995,8 +996,8 @@ static int vpc_decode(const unsigned char *p, vpContext *t)
 static int write_table(vpContext *vpc, int fd, const float *table, int size)
 {
     uint32_t n = table != NULL && size > 0 ? (uint32_t)size : 0;
-    return write_bytes(vpc, fd, &n, sizeof n) &&
-           write_bytes(vpc, fd, table, n);
+    return vp_write_bytes(vpc, fd, &n, sizeof n) &&
+           vp_write_bytes(vpc, fd, table, n);
 }
 
 vpResult vpStoreContext(vpContext *vpc, int fd)
@@ -1010,8 +1011,8 @@ vpResult vpStoreContext(vpContext *vpc, int fd)
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
     vpc_encode(vpc, prefix);
-    ok = write_bytes(vpc, fd, hdr, sizeof hdr) &&
-         write_bytes(vpc, fd, prefix, sizeof prefix) &&
+    ok = vp_write_bytes(vpc, fd, hdr, sizeof hdr) &&
+         vp_write_bytes(vpc, fd, prefix, sizeof prefix) &&
          write_table(vpc, fd, vpc->shade_color_table,
                      vpc->shade_color_table_size) &&
          write_table(vpc, fd, vpc->shade_weight_table,
@@ -1030,7 +1031,7 @@ static vpResult read_table(vpContext *vpc, int fd, int size, float **out)
     vpResult r;
 
     *out = NULL;
-    if (!read_bytes(vpc, fd, &n, sizeof n))
+    if (!vp_read_bytes(vpc, fd, &n, sizeof n))
         return VPERROR_IO;
     if (n == 0)
         return VP_OK;
@@ -1052,7 +1053,7 @@ vpResult vpLoadContext(vpContext *vpc, int fd)
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    if (!read_bytes(vpc, fd, hdr, sizeof hdr))
+    if (!vp_read_bytes(vpc, fd, hdr, sizeof hdr))
         return vp_error(vpc, VPERROR_IO);
     if (hdr[0] != VP_VPCFILE_MAGIC)
         return vp_error(vpc, VPERROR_BAD_FILE);
@@ -1060,7 +1061,7 @@ vpResult vpLoadContext(vpContext *vpc, int fd)
         hdr[3] != VP_MAX_FIELDS || hdr[4] != VP_MAX_MATERIAL ||
         hdr[5] != VP_MAX_LIGHTS)
         return vp_error(vpc, VPERROR_BAD_VALUE);
-    if (!read_bytes(vpc, fd, prefix, sizeof prefix))
+    if (!vp_read_bytes(vpc, fd, prefix, sizeof prefix))
         return vp_error(vpc, VPERROR_IO);
 
     /* Everything goes into a copy of the context first. */
@@ -1087,8 +1088,10 @@ vpResult vpLoadContext(vpContext *vpc, int fd)
      * every pointer is reset (the shadow table too, unlike VolPack), and
      * the tables just read become the application's. */
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     vp_free(vpc, vpc->dc_table);
     t->cv = NULL;
+    t->octree = NULL;
     t->dc_table = NULL;
     t->dc_table_len = 0;
     t->raw_voxels = NULL;

@@ -21,6 +21,7 @@ vpResult vpSetVolumeSize(vpContext *vpc, int xlen, int ylen, int zlen)
     vpc->ylen = ylen;
     vpc->zlen = zlen;
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     vp_invalidate_view(vpc);
     return VP_OK;
 }
@@ -41,6 +42,7 @@ vpResult vpSetVoxelSize(vpContext *vpc, int bytes_per_voxel,
     vpc->num_shade_fields = num_shade_fields;
     vpc->num_clsfy_params = num_clsfy_fields;
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     return VP_OK;
 }
 
@@ -59,6 +61,7 @@ vpResult vpSetVoxelField(vpContext *vpc, int field_num, int field_size,
     vpc->field_offset[field_num] = field_offset;
     vpc->field_max[field_num] = field_max;
     vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     return VP_OK;
 }
 
@@ -76,6 +79,7 @@ vpResult vpSetRawVoxels(vpContext *vpc, void *raw_voxels, int raw_voxels_size,
      * classifying; the classified volume must survive that (VolPack 1.0). */
     if (raw_voxels_size != 0)
         vp_destroy_classified(vpc);
+    vp_destroy_octree(vpc);
     return VP_OK;
 }
 

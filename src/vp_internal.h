@@ -228,8 +228,16 @@ unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
 
+/* ---- file.c ---- */
+/* All of n bytes through the context's read or write callback, in pieces
+ * the callbacks' unsigned count can hold; 0 on a short or failed call. */
+int vp_read_bytes(vpContext *vpc, int fd, void *buf, size_t n);
+int vp_write_bytes(vpContext *vpc, int fd, const void *buf, size_t n);
+
 /* ---- octree.c ---- */
 void vp_destroy_octree(vpContext *vpc);
+/* vpGeti(VP_MMOCTREE_SIZE) */
+int vp_octree_size(const vpContext *vpc);
 
 /* ---- matrix.c ---- */
 void vp_matrix_copy(vpMatrix4 dst, const vpMatrix4 src);
