@@ -165,7 +165,7 @@ VP_UNIT_TESTS = \
 	test/test_utils \
 	test/test_octree
 check_PROGRAMS += $(VP_UNIT_TESTS)
-TESTS += $(VP_UNIT_TESTS) test/test_examples.sh
+TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh
 
 test_test_context_SOURCES = test/test_context.c
 test_test_context_LDADD = $(VP_TEST_LIBS)
@@ -207,7 +207,7 @@ test_test_octree_SOURCES = test/test_octree.c
 test_test_octree_LDADD = $(VP_TEST_LIBS)
 test_test_octree_LDFLAGS = -no-install
 endif
-EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh
+EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh
 
 TEST_EXTENSIONS = .sh
 VALGRIND =
