@@ -163,7 +163,11 @@ VP_UNIT_TESTS = \
 	test/test_file \
 	test/test_brute \
 	test/test_utils \
-	test/test_octree
+	test/test_octree \
+	test/test_misuse \
+	test/test_extremes \
+	test/test_soak \
+	test/test_corpus
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh
 
@@ -206,8 +210,21 @@ test_test_utils_LDFLAGS = -no-install
 test_test_octree_SOURCES = test/test_octree.c
 test_test_octree_LDADD = $(VP_TEST_LIBS)
 test_test_octree_LDFLAGS = -no-install
+test_test_misuse_SOURCES = test/test_misuse.c
+test_test_misuse_LDADD = $(VP_TEST_LIBS)
+test_test_misuse_LDFLAGS = -no-install
+test_test_extremes_SOURCES = test/test_extremes.c
+test_test_extremes_LDADD = $(VP_TEST_LIBS)
+test_test_extremes_LDFLAGS = -no-install
+test_test_soak_SOURCES = test/test_soak.c
+test_test_soak_LDADD = $(VP_TEST_LIBS) -lpthread
+test_test_soak_LDFLAGS = -no-install
+test_test_corpus_SOURCES = test/test_corpus.c
+test_test_corpus_LDADD = $(VP_TEST_LIBS)
+test_test_corpus_LDFLAGS = -no-install
 endif
-EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh
+EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
+	test/fuzz
 
 TEST_EXTENSIONS = .sh
 VALGRIND =

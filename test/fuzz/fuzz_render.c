@@ -1,0 +1,321 @@
+/*
+ * fuzz_render.c: a whole pipeline driven by fuzzed parameters (libFuzzer
+ * target): volume size, voxel layout and fields, voxel bytes, classifier
+ * and shade tables (NaN, infinities, negatives among their values),
+ * matrices, windows, lights, depth cueing, opacity limits, stereo angle
+ * and mode, image size and pixel type, the way of classifying, the
+ * renderer, extraction and the intermediate image.  Every call must
+ * return a valid code and leave the context consistent (checked by the
+ * sanitizers, which also see every read or write out of bounds).
+ */
+#include <math.h>
+#include "fuzz_common.h"
+
+#ifndef FUZZ_NAME
+#define FUZZ_NAME LLVMFuzzerTestOneInput
+#endif
+
+typedef struct {
+    const uint8_t *p;
+    size_t n, i;
+} fz_in;
+
+static unsigned fz_byte(fz_in *in)
+{
+    /* past the end the input reads as zeros */
+    return in->i < in->n ? in->p[in->i++] : 0;
+}
+
+static int fz_int(fz_in *in, int lo, int hi)
+{
+    unsigned v = fz_byte(in) | fz_byte(in) << 8;
+    return lo + (int)(v % (unsigned)(hi - lo + 1));
+}
+
+static double fz_double(fz_in *in)
+{
+    static const double special[] = {
+        0.0, -0.0, 1.0, -1.0, 0.5, 1e-300, -1e-300, 1e300, -1e300, NAN,
+        INFINITY, -INFINITY, 1e-6, 1e6, 90.0, 45.0, 20.0, 2.0, 255.0, 1e-11,
+    };
+    unsigned k = fz_byte(in);
+    if (k < 2 * sizeof(special) / sizeof(special[0]))
+        return special[k % (sizeof(special) / sizeof(special[0]))];
+    return ((double)fz_int(in, -30000, 30000)) / 100.0;
+}
+
+static float fz_table_value(fz_in *in)
+{
+    static const float special[] = { 0.0f, 1.0f, NAN, INFINITY, -INFINITY,
+                                     -1.0f, 2.0f, 1e30f, 0.5f };
+    unsigned k = fz_byte(in);
+    if (k < sizeof(special) / sizeof(special[0]))
+        return special[k];
+    return (float)k / 255.0f;
+}
+
+#define FZ_CALL(call)                                                      \
+    do {                                                                   \
+        vpResult r_ = (call);                                              \
+        fz_result(vpc, r_, #call);                                         \
+    } while (0)
+
+int FUZZ_NAME(const uint8_t *data, size_t size)
+{
+    fz_in in = { data, size, 0 };
+    vpContext *vpc = fz_create();
+    int xl, yl, zl, bpv, nvf, nsf, ncl, nv, i, ch, nm, pt, iw, ih, bpp, scan;
+    unsigned char *vox = NULL, *scalars = NULL, *img = NULL, *left = NULL;
+    unsigned char *right = NULL, *dst = NULL;
+    float *ctab[VP_MAX_FIELDS] = { NULL }, *shade = NULL, *weight = NULL;
+    float filt[64];
+    int sizes[VP_MAX_FIELDS], offs[VP_MAX_FIELDS], maxes[VP_MAX_FIELDS];
+    size_t nvox, shade_n = 1;
+
+    if (vpc == NULL)
+        return 0;
+    xl = fz_int(&in, 1, 20);
+    yl = fz_int(&in, 1, 20);
+    zl = fz_int(&in, 1, 20);
+    bpv = fz_int(&in, 1, 12);
+    nvf = fz_int(&in, 1, VP_MAX_FIELDS - 1);
+    nsf = fz_int(&in, 0, nvf);
+    ncl = fz_int(&in, 0, nvf);
+    nvox = (size_t)xl * yl * zl;
+    FZ_CALL(vpSetVolumeSize(vpc, xl, yl, zl));
+    FZ_CALL(vpSetVoxelSize(vpc, bpv, nvf, nsf, ncl));
+    for (int f = 0; f < nvf; f++) {
+        static const int fs[4] = { 1, 2, 4, 3 };
+        sizes[f] = fs[fz_byte(&in) & 3];
+        offs[f] = fz_int(&in, 0, bpv);
+        maxes[f] = fz_byte(&in) & 1 ? fz_int(&in, 0, 300)
+                                    : (sizes[f] == 2 ? VP_NORM_MAX : 255);
+        FZ_CALL(vpSetVoxelField(vpc, f, sizes[f], offs[f], maxes[f]));
+    }
+    vox = malloc(nvox * (size_t)bpv);
+    scalars = malloc(nvox);
+    if (vox == NULL || scalars == NULL)
+        goto out;
+    for (size_t k = 0; k < nvox * (size_t)bpv; k++)
+        vox[k] = (unsigned char)(fz_byte(&in) ^ (k * 29u));
+    for (size_t k = 0; k < nvox; k++)
+        scalars[k] = (unsigned char)(fz_byte(&in) + k * 7u);
+    FZ_CALL(vpSetRawVoxels(vpc, vox, (int)(nvox * (size_t)bpv), bpv, bpv * xl,
+                           bpv * xl * yl));
+    if (fz_byte(&in) & 1)
+        FZ_CALL(vpVolumeNormals(vpc, scalars, (int)nvox, fz_int(&in, -1, 3),
+                                fz_int(&in, -1, 3), fz_int(&in, -1, 3)));
+    /* classifier tables: sized right most of the time */
+    for (int p = 0; p < ncl; p++) {
+        int f = fz_int(&in, 0, nvf - 1), n = 1, bytes;
+        if (f < nvf && maxes[f] >= 0 && maxes[f] <= 65535)
+            n = maxes[f] + 1;
+        ctab[p] = malloc((size_t)n * sizeof(float));
+        if (ctab[p] == NULL)
+            goto out;
+        for (int k = 0; k < n; k++)
+            ctab[p][k] = fz_table_value(&in);
+        bytes = n * (int)sizeof(float);
+        if ((fz_byte(&in) & 15) == 0)
+            bytes -= 4;
+        FZ_CALL(vpSetClassifierTable(vpc, p, f, ctab[p], bytes));
+    }
+    FZ_CALL(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, fz_double(&in)));
+    switch (fz_byte(&in) % 3) {
+    case 0:
+        FZ_CALL(vpClassifyVolume(vpc));
+        break;
+    case 1:
+        FZ_CALL(vpClassifyScalars(vpc, scalars, (int)nvox, fz_int(&in, -1, 3),
+                                  fz_int(&in, -1, 3), fz_int(&in, -1, 3)));
+        break;
+    default:
+        for (int s = 0; s < yl * zl; s++) {
+            vpResult r = vpClassifyScanline(vpc, vox + (size_t)s * bpv * xl);
+            fz_result(vpc, r, "vpClassifyScanline");
+            if (r != VP_OK)
+                break;
+        }
+    }
+    if (fz_byte(&in) & 1)
+        FZ_CALL(vpCreateMinMaxOctree(vpc, 0, 1 << fz_int(&in, 0, 4)));
+    /* shading */
+    ch = fz_byte(&in) & 1 ? 3 : 1;
+    nm = fz_int(&in, 1, 3);
+    {
+        int cf = fz_int(&in, 0, nvf - 1), wf = fz_int(&in, 0, nvf - 1);
+        int rows = maxes[cf] >= 0 && maxes[cf] <= 65535 ? maxes[cf] + 1 : 1;
+        int wrows = maxes[wf] >= 0 && maxes[wf] <= 65535 ? maxes[wf] + 1 : 1;
+        shade_n = (size_t)rows * ch * nm;
+        shade = calloc(shade_n, sizeof(float));
+        weight = calloc((size_t)wrows * nm, sizeof(float));
+        if (shade == NULL || weight == NULL)
+            goto out;
+        for (int k = 0; k < wrows * nm; k++)
+            weight[k] = fz_table_value(&in);
+        FZ_CALL(vpSetLookupShader(vpc, ch, nm, cf, shade,
+                                  rows * ch * nm * (int)sizeof(float), wf,
+                                  weight, wrows * nm * (int)sizeof(float)));
+    }
+    for (int m = 0; m < nm; m++)
+        FZ_CALL(vpSetMaterial(vpc, VP_MATERIAL0 + m,
+                              VP_AMBIENT + fz_int(&in, 0, 3), VP_BOTH_SIDES,
+                              fz_double(&in), fz_double(&in),
+                              fz_double(&in)));
+    for (int l = 0; l < 2; l++) {
+        FZ_CALL(vpEnable(vpc, VP_LIGHT0 + fz_int(&in, 0, 5),
+                         (int)(fz_byte(&in) & 1)));
+        FZ_CALL(vpSetLight(vpc, VP_LIGHT0 + fz_int(&in, 0, 5),
+                           fz_byte(&in) & 1 ? VP_DIRECTION : VP_COLOR,
+                           fz_double(&in), fz_double(&in), fz_double(&in)));
+    }
+    FZ_CALL(vpEnable(vpc, VP_LIGHT_BOTH_SIDES, (int)(fz_byte(&in) & 1)));
+    FZ_CALL(vpEnable(vpc, VP_REVERSE_SURFACE_SIDES, (int)(fz_byte(&in) & 1)));
+    FZ_CALL(vpShadeTable(vpc));
+    if (fz_byte(&in) & 1) {
+        /* shade values of the fuzzer's own, NaN and infinities included */
+        for (int k = 0; k < 64; k++)
+            shade[(size_t)fz_int(&in, 0, 65535) % shade_n] =
+                fz_table_value(&in);
+    }
+    /* view */
+    for (int k = fz_int(&in, 0, 6); k > 0; k--) {
+        vpMatrix4 m;
+        FZ_CALL(vpCurrentMatrix(vpc, fz_int(&in, 0, 2)));
+        switch (fz_byte(&in) % 6) {
+        case 0:
+            FZ_CALL(vpRotate(vpc, fz_int(&in, 0, 2), fz_double(&in)));
+            break;
+        case 1:
+            FZ_CALL(vpScale(vpc, fz_double(&in), fz_double(&in),
+                            fz_double(&in)));
+            break;
+        case 2:
+            FZ_CALL(vpTranslate(vpc, fz_double(&in), fz_double(&in),
+                                fz_double(&in)));
+            break;
+        case 3:
+            for (int q = 0; q < 16; q++)
+                m[q / 4][q % 4] = fz_double(&in);
+            FZ_CALL(fz_byte(&in) & 1 ? vpSetMatrix(vpc, m)
+                                     : vpMultMatrix(vpc, m));
+            break;
+        case 4:
+            FZ_CALL(vpWindow(vpc, VP_PARALLEL, fz_double(&in),
+                             fz_double(&in), fz_double(&in), fz_double(&in),
+                             fz_double(&in), fz_double(&in)));
+            break;
+        default:
+            FZ_CALL(vpSeti(vpc, VP_CONCAT_MODE, fz_byte(&in) & 1
+                                                    ? VP_CONCAT_LEFT
+                                                    : VP_CONCAT_RIGHT));
+        }
+    }
+    FZ_CALL(vpSeti(vpc, VP_AXIS_OVERRIDE, fz_int(&in, -1, 2)));
+    FZ_CALL(vpSetd(vpc, VP_MAX_RAY_OPACITY, fz_double(&in)));
+    FZ_CALL(vpEnable(vpc, VP_DEPTH_CUE, (int)(fz_byte(&in) & 1)));
+    FZ_CALL(vpSetDepthCueing(vpc, fz_double(&in), fz_double(&in)));
+    FZ_CALL(vpSetd(vpc, VP_DEPTH_CUE_QUANTIZATION, fz_double(&in)));
+    FZ_CALL(vpSetd(vpc, VP_STEREO_ANGLE, fz_double(&in)));
+    FZ_CALL(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE +
+                                            fz_int(&in, 0, 2)));
+    FZ_CALL(vpSeti(vpc, VP_STEREO_REPROJECTION, VP_REPROJECT_NEAREST +
+                                                    fz_int(&in, 0, 1)));
+    FZ_CALL(vpEnable(vpc, VP_VIEW_X_AXIS + fz_int(&in, 0, 2),
+                     (int)(fz_byte(&in) & 7) != 0));
+    FZ_CALL(vpSeti(vpc, VP_INT_WIDTH_HINT, fz_int(&in, 0, 64)));
+    /* image */
+    pt = VP_ALPHA + fz_int(&in, 0, 6);
+    iw = fz_int(&in, 1, 64);
+    ih = fz_int(&in, 1, 64);
+    bpp = pt == VP_LUMINANCEA ? 2 : pt == VP_RGB || pt == VP_BGR ? 3
+          : pt == VP_RGBA || pt == VP_ABGR ? 4 : 1;
+    scan = iw * bpp + fz_int(&in, 0, 3);
+    img = malloc((size_t)scan * ih);
+    left = malloc((size_t)scan * ih);
+    right = malloc((size_t)scan * ih);
+    if (img == NULL || left == NULL || right == NULL)
+        goto out;
+    FZ_CALL(vpSetImage(vpc, img, iw, ih, scan, pt));
+    /* render */
+    nv = fz_int(&in, 1, 4);
+    for (i = 0; i < nv; i++) {
+        switch (fz_byte(&in) % 5) {
+        case 0: FZ_CALL(vpRenderClassifiedVolume(vpc)); break;
+        case 1: FZ_CALL(vpRenderStereo(vpc, left, right)); break;
+        case 2: FZ_CALL(vpRenderRawVolume(vpc)); break;
+        case 3: FZ_CALL(vpBruteForceRender(vpc)); break;
+        default: {
+            int w = 0, h = 0;
+            vpResult r = vpGeti(vpc, VP_INTERMEDIATE_WIDTH, &w);
+            fz_result(vpc, r, "vpGeti(VP_INTERMEDIATE_WIDTH)");
+            r = vpGeti(vpc, VP_INTERMEDIATE_HEIGHT, &h);
+            fz_result(vpc, r, "vpGeti(VP_INTERMEDIATE_HEIGHT)");
+            if (w > 0 && h > 0 && w <= 4096 && h <= 4096) {
+                unsigned char *ib = malloc((size_t)w * h * 4);
+                if (ib != NULL) {
+                    FZ_CALL(vpGetImage(vpc, ib, w, h, w * 4,
+                                       VP_ALPHA + fz_int(&in, 0, 6),
+                                       VP_IMAGE_BUFFER));
+                    free(ib);
+                }
+            }
+        }
+        }
+    }
+    /* extraction of a box */
+    {
+        int x0 = fz_int(&in, 0, xl - 1), x1 = fz_int(&in, x0, xl - 1);
+        int y0 = fz_int(&in, 0, yl - 1), y1 = fz_int(&in, y0, yl - 1);
+        int z0 = fz_int(&in, 0, zl - 1), z1 = fz_int(&in, z0, zl - 1);
+        int field = fz_int(&in, -4, nvf - 1), fsz = 4;
+        size_t n = (size_t)(x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1);
+        dst = malloc(n * (size_t)fsz);
+        if (dst != NULL) {
+            if (field >= 0)
+                fsz = sizes[field];
+            else if (field == VP_COLOR_FIELD)
+                fsz = ch;
+            else
+                fsz = 1;
+            FZ_CALL(vpExtract(vpc, VP_RAW_VOLUME + fz_int(&in, 0, 4), x0, y0,
+                              z0, x1, y1, z1, field, dst, (int)(n * fsz), fsz,
+                              fsz * (x1 - x0 + 1),
+                              fsz * (x1 - x0 + 1) * (y1 - y0 + 1)));
+        }
+    }
+    /* resampling through the context's filter */
+    {
+        int taps = fz_int(&in, 1, 4), phases = 1 << fz_int(&in, 0, 3);
+        int dims[2] = { xl, yl }, ddims[2] = { fz_int(&in, 1, 24), yl };
+        int ss[2] = { bpv, bpv * xl }, ds[2] = { 1, ddims[0] };
+        unsigned char *out = malloc((size_t)ddims[0] * yl * 4);
+        for (int k = 0; k < taps * phases; k++)
+            filt[k] = fz_table_value(&in);
+        FZ_CALL(vpSetFilter(vpc, taps, phases, filt));
+        if (out != NULL) {
+            ds[0] = 1;
+            FZ_CALL(vpResample(vpc, 2, dims, ddims, ss, ds, VP_UCHAR, vox,
+                               out));
+            free(out);
+        }
+    }
+    if (fz_byte(&in) & 1)
+        FZ_CALL(vpTranspose(vpc, fz_int(&in, 0, 2)));
+    FZ_CALL(vpRenderClassifiedVolume(vpc));
+out:
+    vpDestroyContext(vpc);
+    free(vox);
+    free(scalars);
+    for (int p = 0; p < VP_MAX_FIELDS; p++)
+        free(ctab[p]);
+    free(shade);
+    free(weight);
+    free(img);
+    free(left);
+    free(right);
+    free(dst);
+    FZ_CHECK(fz_live == 0, "the library leaked a block");
+    fz_live = 0;
+    return 0;
+}

@@ -1,0 +1,226 @@
+/*
+ * test_corpus.c: replays the seed corpus test/corpus/ in "make check"
+ * through the same code the fuzz targets run (test/fuzz/fuzz_*.c are
+ * included here): .rv through vpLoadRawVolume, .cv through
+ * vpLoadClassifiedVolume, .vpc through vpLoadContext, .oct through
+ * vpLoadMinMaxOctree and .rnd through the fuzzed-parameter pipeline.
+ *
+ * For every file: no crash; every result VP_OK or a VolPack error code,
+ * recorded in the context; a refused file leaves the context as it was;
+ * an accepted one renders and survives a store/load round trip; and no
+ * memory is leaked (every block the library allocates through the
+ * context's logging callbacks is freed again; the valgrind and
+ * LeakSanitizer runs of CI check the rest).
+ */
+#define FZ_FAIL(what) fz_fail_((what), __FILE__, __LINE__)
+static void fz_fail_(const char *what, const char *file, int line);
+
+#define FUZZ_NAME fuzz_rv_one
+#include "fuzz/fuzz_rv.c"
+#undef FUZZ_NAME
+#define FUZZ_NAME fuzz_cv_one
+#include "fuzz/fuzz_cv.c"
+#undef FUZZ_NAME
+#define FUZZ_NAME fuzz_vpc_one
+#include "fuzz/fuzz_vpc.c"
+#undef FUZZ_NAME
+#define FUZZ_NAME fuzz_render_one
+#include "fuzz/fuzz_render.c"
+#undef FUZZ_NAME
+
+#include <dirent.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#ifndef VP_TOP_SRCDIR
+#define VP_TOP_SRCDIR "."
+#endif
+
+static const char *current;     /* the file being replayed */
+static int failures;
+
+static void fz_fail_(const char *what, const char *file, int line)
+{
+    print_error("%s: %s (%s:%d)\n", current ? current : "?", what, file,
+                line);
+    failures++;
+}
+
+static const char *corpus_dir(void)
+{
+    static char path[4096];
+    const char *top = getenv("VP_TOP_SRCDIR");
+    snprintf(path, sizeof(path), "%s/test/corpus",
+             top != NULL && *top != '\0' ? top : VP_TOP_SRCDIR);
+    return path;
+}
+
+static int by_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The corpus files with this extension, sorted. */
+static char **list(const char *ext, int *count)
+{
+    DIR *d = opendir(corpus_dir());
+    struct dirent *e;
+    char **names = NULL;
+    int n = 0, cap = 0;
+    size_t el = strlen(ext);
+
+    assert_non_null(d);
+    while ((e = readdir(d)) != NULL) {
+        size_t l = strlen(e->d_name);
+        if (l <= el || strcmp(e->d_name + l - el, ext) != 0)
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            names = realloc(names, (size_t)cap * sizeof(*names));
+            assert_non_null(names);
+        }
+        names[n++] = strdup(e->d_name);
+    }
+    closedir(d);
+    if (n > 0)
+        qsort(names, (size_t)n, sizeof(*names), by_name);
+    *count = n;
+    return names;
+}
+
+static unsigned char *read_file(const char *name, size_t *size)
+{
+    char path[4096];
+    FILE *f;
+    unsigned char *b;
+    long len;
+
+    snprintf(path, sizeof(path), "%s/%s", corpus_dir(), name);
+    f = fopen(path, "rb");
+    assert_non_null(f);
+    assert_int_equal(fseek(f, 0, SEEK_END), 0);
+    len = ftell(f);
+    assert_true(len >= 0);
+    rewind(f);
+    b = malloc((size_t)len + 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
+    fclose(f);
+    *size = (size_t)len;
+    return b;
+}
+
+/* .oct: loaded over the layout of the corpus' small0 scene (5x4x3, two
+ * one-byte classifier fields) and over a fresh context. */
+static int fuzz_oct_one(const uint8_t *data, size_t size)
+{
+    static unsigned char vox[5 * 4 * 3 * 4];
+    static float dr[256], gr[VP_GRAD_MAX + 1];
+    for (int pass = 0; pass < 2; pass++) {
+        vpContext *vpc = fz_create();
+        int fd = fz_memfd(data, size), sz = -1;
+        vpResult r;
+        FZ_CHECK(vpc != NULL && fd >= 0, "setup");
+        if (pass) {
+            (void)vpSetVolumeSize(vpc, 5, 4, 3);
+            (void)vpSetVoxelSize(vpc, 4, 3, 2, 2);
+            (void)vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX);
+            (void)vpSetVoxelField(vpc, 1, 1, 2, 255);
+            (void)vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX);
+            (void)vpSetRawVoxels(vpc, vox, sizeof(vox), 4, 20, 80);
+            (void)vpSetClassifierTable(vpc, 0, 1, dr, sizeof(dr));
+            (void)vpSetClassifierTable(vpc, 1, 2, gr, sizeof(gr));
+        }
+        r = vpLoadMinMaxOctree(vpc, fd);
+        close(fd);
+        fz_result(vpc, r, "vpLoadMinMaxOctree");
+        if (r == VP_OK) {
+            unsigned char mask[5 * 4 * 3];
+            fz_tables t;
+            memset(&t, 0, sizeof(t));
+            r = vpOctreeMask(vpc, mask, sizeof(mask), 3);
+            fz_result(vpc, r, "vpOctreeMask");
+            (void)vpSetImage(vpc, t.img, 24, 24, 24, VP_LUMINANCE);
+            r = vpRenderRawVolume(vpc);
+            fz_result(vpc, r, "vpRenderRawVolume with a loaded octree");
+            fd = memfd_create("corpus-oct", 0);
+            r = vpStoreMinMaxOctree(vpc, fd);
+            fz_result(vpc, r, "vpStoreMinMaxOctree");
+            close(fd);
+            vpDestroyContext(vpc);
+            FZ_CHECK(fz_live == 0, "the library leaked a block");
+            fz_live = 0;
+            continue;
+        } else {
+            FZ_CHECK(vpGeti(vpc, VP_MMOCTREE_SIZE, &sz) == VP_OK && sz == 0,
+                     "a refused octree file left an octree");
+        }
+        vpDestroyContext(vpc);
+        FZ_CHECK(fz_live == 0, "the library leaked a block");
+        fz_live = 0;
+    }
+    return 0;
+}
+
+typedef int (*replay_fn)(const uint8_t *, size_t);
+
+static int replay(const char *ext, replay_fn fn)
+{
+    int n, i;
+    char **names = list(ext, &n);
+    for (i = 0; i < n; i++) {
+        size_t size;
+        unsigned char *b = read_file(names[i], &size);
+        current = names[i];
+        fn(b, size);
+        free(b);
+        current = NULL;
+    }
+    for (i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
+    return n;
+}
+
+static void run_kind(const char *ext, replay_fn fn)
+{
+    int n;
+    failures = 0;
+    n = replay(ext, fn);
+    print_message("# corpus %s: %d files, %d broken invariants\n", ext, n,
+                  failures);
+    assert_true(n > 0);
+    assert_int_equal(failures, 0);
+}
+
+static void test_rv(void **state) { (void)state; run_kind(".rv", fuzz_rv_one); }
+static void test_cv(void **state) { (void)state; run_kind(".cv", fuzz_cv_one); }
+static void test_vpc(void **state)
+{
+    (void)state;
+    run_kind(".vpc", fuzz_vpc_one);
+}
+static void test_oct(void **state)
+{
+    (void)state;
+    run_kind(".oct", fuzz_oct_one);
+}
+static void test_rnd(void **state)
+{
+    (void)state;
+    run_kind(".rnd", fuzz_render_one);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_rv),
+        cmocka_unit_test(test_cv),
+        cmocka_unit_test(test_vpc),
+        cmocka_unit_test(test_oct),
+        cmocka_unit_test(test_rnd),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
