@@ -110,10 +110,8 @@ bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT)
 	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS)
 
-# "make demo": render the built-in phantom (and brainsmall if the shared data
-# is there) into the build directory, then try the stereo pair.
-# TODO: once vpRenderStereo works, make the stereo run the default and stop
-# tolerating its failure.
+# "make demo": a stereo pair of the built-in phantom (and of brainsmall if
+# the shared data is there) in the build directory, with its time and V.
 if HAVE_OIIO
 demo: examples/vpdemo$(EXEEXT)
 	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png'

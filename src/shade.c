@@ -87,7 +87,9 @@ vpResult vpSetMaterial(vpContext *vpc, int material, int property,
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    m = material - VP_MATERIAL0;
+    /* compare before subtracting: INT_MIN - VP_MATERIAL0 would overflow */
+    m = material < VP_MATERIAL0 || material > VP_MATERIAL5
+            ? -1 : material - VP_MATERIAL0;
     /* against the current count: the shader must be set first */
     if (m < 0 || m >= vpc->num_materials)
         return vp_error(vpc, VPERROR_BAD_VALUE);
@@ -130,7 +132,9 @@ vpResult vpGetMaterial(vpContext *vpc, int material, int property,
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    m = material - VP_MATERIAL0;
+    /* compare before subtracting: INT_MIN - VP_MATERIAL0 would overflow */
+    m = material < VP_MATERIAL0 || material > VP_MATERIAL5
+            ? -1 : material - VP_MATERIAL0;
     if (m < 0 || m >= vpc->num_materials)
         return vp_error(vpc, VPERROR_BAD_VALUE);
     /* one side only: BOTH_SIDES could name two different values */
@@ -167,7 +171,9 @@ vpResult vpSetLight(vpContext *vpc, int light_num, int property, double n0,
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    l = light_num - VP_LIGHT0;
+    /* compare before subtracting: INT_MIN - VP_LIGHT0 would overflow */
+    l = light_num < VP_LIGHT0 || light_num > VP_LIGHT5
+            ? -1 : light_num - VP_LIGHT0;
     if (l < 0 || l >= VP_MAX_LIGHTS)
         return vp_error(vpc, VPERROR_LIMIT_EXCEEDED);
     if (property != VP_DIRECTION && property != VP_COLOR)
@@ -203,7 +209,9 @@ vpResult vpGetLight(vpContext *vpc, int light_num, int property, double *n0,
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    l = light_num - VP_LIGHT0;
+    /* compare before subtracting: INT_MIN - VP_LIGHT0 would overflow */
+    l = light_num < VP_LIGHT0 || light_num > VP_LIGHT5
+            ? -1 : light_num - VP_LIGHT0;
     if (l < 0 || l >= VP_MAX_LIGHTS)
         return vp_error(vpc, VPERROR_LIMIT_EXCEEDED);
     if (property == VP_DIRECTION)

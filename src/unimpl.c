@@ -1,8 +1,7 @@
 /*
- * unimpl.c: VolPack 1.0 functions this version does not implement yet
- * (min-max octrees, raw and brute-force rendering, files, shadows,
- * extraction, resampling).  Each one exists, so programs link, and fails
- * cleanly with VPERROR_NOT_IMPLEMENTED, recorded in the context.
+ * unimpl.c: the VolPack 1.0 function this version does not implement yet
+ * (shadows).  It exists, so programs link, and fails cleanly with
+ * VPERROR_NOT_IMPLEMENTED, recorded in the context.
  */
 #include "vp_internal.h"
 
