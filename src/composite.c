@@ -26,7 +26,8 @@ static inline const unsigned char *vp_skip_runs(const unsigned char *r,
     nvox += (size_t)(m & -z);
     *left = l - m;
     *nz = z;
-    *data += nvox * (size_t)bpv;
+    if (nvox != 0)      /* a missing scanline's pointer is NULL: no + 0 */
+        *data += nvox * (size_t)bpv;
     return r;
 }
 

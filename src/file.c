@@ -89,8 +89,8 @@ static int write_zeros(vpContext *vpc, int fd, size_t n)
  * so a truncated file with a huge announced size fails with VPERROR_IO
  * after allocating about what it held.
  */
-static vpResult read_alloc(vpContext *vpc, int fd, size_t n, const char *use,
-                           unsigned char **out)
+vpResult vp_read_alloc(vpContext *vpc, int fd, size_t n, const char *use,
+                       unsigned char **out)
 {
     size_t cap = n < READ_STEP ? n : READ_STEP, have = 0;
     unsigned char *buf = vp_alloc(vpc, cap, use);
@@ -315,7 +315,7 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
         if (data == NULL || data == (void *)-1)
             return vp_error(vpc, VPERROR_IO);
     } else {
-        if ((r = read_alloc(vpc, fd, l.bytes, "raw voxels", &data)) != VP_OK)
+        if ((r = vp_read_alloc(vpc, fd, l.bytes, "raw voxels", &data)) != VP_OK)
             return vp_error(vpc, r);
         if (swap == 2)
             swap_records(data, l.bytes / (size_t)l.bpv, (size_t)l.bpv, l.nvf,
@@ -514,7 +514,7 @@ static vpResult cv_read_copy(vpContext *vpc, int fd, vpRLE *c, size_t bpv,
     unsigned char *ob;
     vpResult r;
 
-    if ((r = read_alloc(vpc, fd, c->num_runs, "RLE runs", &c->runs)) != VP_OK)
+    if ((r = vp_read_alloc(vpc, fd, c->num_runs, "RLE runs", &c->runs)) != VP_OK)
         return r;
     if (!skip_bytes(vpc, fd, pad8(c->num_runs)))
         return VPERROR_IO;
@@ -523,7 +523,7 @@ static vpResult cv_read_copy(vpContext *vpc, int fd, vpRLE *c, size_t bpv,
     if (!index_runs(c) ||
         c->scan_data[(size_t)c->jlen * (size_t)c->klen] != c->num_voxels)
         return VPERROR_BAD_FILE;
-    if ((r = read_alloc(vpc, fd, dbytes, "RLE data", &c->data)) != VP_OK)
+    if ((r = vp_read_alloc(vpc, fd, dbytes, "RLE data", &c->data)) != VP_OK)
         return r;
     if (!skip_bytes(vpc, fd, pad8(dbytes)))
         return VPERROR_IO;
@@ -532,7 +532,7 @@ static vpResult cv_read_copy(vpContext *vpc, int fd, vpRLE *c, size_t bpv,
     if (nent == 0)
         return VP_OK;
     /* The offsets are redundant with the runs: they must agree. */
-    if ((r = read_alloc(vpc, fd, obytes, "scan offsets", &ob)) != VP_OK)
+    if ((r = vp_read_alloc(vpc, fd, obytes, "scan offsets", &ob)) != VP_OK)
         return r;
     if (!skip_bytes(vpc, fd, pad8(obytes))) {
         vp_free(vpc, ob);
@@ -1037,7 +1037,7 @@ static vpResult read_table(vpContext *vpc, int fd, int size, float **out)
         return VP_OK;
     if (n != (uint32_t)size)
         return VPERROR_BAD_FILE;
-    if ((r = read_alloc(vpc, fd, n, "context table", &buf)) != VP_OK)
+    if ((r = vp_read_alloc(vpc, fd, n, "context table", &buf)) != VP_OK)
         return r;
     *out = (float *)(void *)buf;
     return VP_OK;

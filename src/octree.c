@@ -789,9 +789,6 @@ vpResult vpOctreeMask(vpContext *vpc, unsigned char *array, int array_size,
  * writer's byte order.
  * ------------------------------------------------------------------- */
 
-/* First allocation for node data whose size comes from a header. */
-#define READ_STEP ((size_t)16 << 20)
-
 /* Zeroes the status byte of every node (files hold no status). */
 static void clear_status(const Oct *o, unsigned char *nodes, size_t off,
                          int level)
@@ -855,40 +852,6 @@ vpResult vpStoreMinMaxOctree(vpContext *vpc, int fd)
     return ok ? VP_OK : vp_error(vpc, VPERROR_IO);
 }
 
-/* Reads n bytes into a new buffer that grows as the data arrives, so a
- * truncated file announcing a huge size fails with VPERROR_IO after
- * allocating about what it held. */
-static vpResult read_grow(vpContext *vpc, int fd, size_t n,
-                          unsigned char **out)
-{
-    size_t cap = n < READ_STEP ? n : READ_STEP, have = 0;
-    unsigned char *buf = vp_alloc(vpc, cap, "octree nodes");
-
-    *out = NULL;
-    if (buf == NULL)
-        return VPERROR_NO_MEMORY;
-    for (;;) {
-        unsigned char *p;
-        size_t ncap;
-        if (!vp_read_bytes(vpc, fd, buf + have, cap - have)) {
-            vp_free(vpc, buf);
-            return VPERROR_IO;
-        }
-        have = cap;
-        if (have == n)
-            break;
-        ncap = cap > n / 2 ? n : 2 * cap;
-        p = vp_realloc(vpc, buf, ncap, "octree nodes");
-        if (p == NULL) {
-            vp_free(vpc, buf);
-            return VPERROR_NO_MEMORY;
-        }
-        buf = p;
-        cap = ncap;
-    }
-    *out = buf;
-    return VP_OK;
-}
 
 /* Byte ranges [a, a+an) and [b, b+bn) overlap. */
 static int overlap(int a, int an, int b, int bn)
@@ -1055,7 +1018,7 @@ vpResult vpLoadMinMaxOctree(vpContext *vpc, int fd)
         oct_free(vpc, o);
         return vp_error(vpc, VPERROR_BAD_FILE);
     }
-    if ((r = read_grow(vpc, fd, o->bytes, &o->nodes)) != VP_OK) {
+    if ((r = vp_read_alloc(vpc, fd, o->bytes, "octree nodes", &o->nodes)) != VP_OK) {
         oct_free(vpc, o);
         return vp_error(vpc, r);
     }

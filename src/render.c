@@ -93,8 +93,12 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
              v->depth_dj * (ib->height - 1);
     if (corner > dmax) dmax = corner;
     /* !(x <= y) also catches NaN from absurd matrices or settings */
-    len = !(dmax / q + 2 <= 1e6) ? 1000000 : (int)(dmax / q) + 2;
-    if (len < 2) len = 2;
+    {
+        /* in double first: a huge or negative depth/q must not reach an
+         * int conversion (NaN from absurd settings ends at the cap too) */
+        const double n = dmax / q + 2;
+        len = !(n <= 1e6) ? 1000000 : n < 2 ? 2 : (int)n;
+    }
     if (vp_depth_cue_table(vpc, len) != VP_OK)
         return;
 

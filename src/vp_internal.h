@@ -233,6 +233,10 @@ void vp_rle_free(vpContext *vpc, vpRLE *rle);
  * the callbacks' unsigned count can hold; 0 on a short or failed call. */
 int vp_read_bytes(vpContext *vpc, int fd, void *buf, size_t n);
 int vp_write_bytes(vpContext *vpc, int fd, const void *buf, size_t n);
+/* n bytes into a new buffer that grows as data arrives (a truncated file
+ * announcing a huge size fails after allocating about what it held). */
+vpResult vp_read_alloc(vpContext *vpc, int fd, size_t n, const char *use,
+                       unsigned char **out);
 
 /* ---- octree.c ---- */
 void vp_destroy_octree(vpContext *vpc);

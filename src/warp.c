@@ -178,13 +178,18 @@ static void interior_span(int64_t u0, int64_t v0, int64_t du, int64_t dv,
     if (*xb > ow - 1) *xb = ow - 1;
 }
 
-static int64_t fixed(double x)
+/* Positions and steps are clamped so that start + 32767 * (row step +
+ * column step) stays far inside int64 (|x| <= 2^20 and |d| <= 2^14 in
+ * pixels, with 31 fraction bits): only nearly degenerate views reach the
+ * clamps, and there every clamped position is far outside the image. */
+static int64_t fixed_clamped(double x, double lim)
 {
-    /* positions far outside the image all behave alike: clamp them */
-    if (x > 1e9) x = 1e9;
-    if (x < -1e9) x = -1e9;
+    if (!(x <= lim)) x = x != x ? 0.0 : lim;   /* NaN -> 0 */
+    if (x < -lim) x = -lim;
     return (int64_t)llround(x * (double)FRAC_ONE);
 }
+#define fixed(x) fixed_clamped((x), 1048576.0)
+#define fixed_step(x) fixed_clamped((x), 16384.0)
 
 void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image)
@@ -198,8 +203,8 @@ void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
     const double d = v->warp[1][0], e = v->warp[1][1], f = v->warp[1][2];
     const double det = a * e - b * d;
     /* inverse map: (x,y) -> (u,v) */
-    const int64_t dUx = fixed(e / det), dUy = fixed(-b / det);
-    const int64_t dVx = fixed(-d / det), dVy = fixed(a / det);
+    const int64_t dUx = fixed_step(e / det), dUy = fixed_step(-b / det);
+    const int64_t dVx = fixed_step(-d / det), dVy = fixed_step(a / det);
     const int64_t U0 = fixed((e * (0 - c) - b * (0 - f)) / det);
     const int64_t V0 = fixed((-d * (0 - c) + a * (0 - f)) / det);
     bilirp_table *wt = vp_alloc(NULL, sizeof(*wt), "warp weights");

@@ -547,6 +547,36 @@ static void test_scales(void **state)
         free(l);
         free(rr);
     }
+    /* nearly degenerate (x and y almost parallel) with a 32767-pixel
+     * row: one output pixel steps over ~1e5 intermediate pixels, and the
+     * warp's fixed-point positions must not overflow */
+    {
+        static const double eps[] = { 1e-3, 1e-5, 1e-7 };
+        unsigned char *wide = calloc(32767 * 2, 1);
+        size_t k;
+        for (k = 0; k < 3; k++) {
+            vpMatrix4 m;
+            vpIdentity4(m);
+            m[0][1] = 1.0;
+            m[1][0] = 1.0;
+            m[1][1] = 1.0 + eps[k];
+            assert_int_equal(vpCurrentMatrix(v.vpc, VP_MODEL), VP_OK);
+            assert_int_equal(vpSetMatrix(v.vpc, m), VP_OK);
+            assert_int_equal(vpSetImage(v.vpc, wide, 32767, 2, 32767,
+                                        VP_LUMINANCE), VP_OK);
+            r = vpRenderClassifiedVolume(v.vpc);
+            assert_true(r == VP_OK || r == VPERROR_SINGULAR);
+            assert_int_equal(vpSetImage(v.vpc, wide, 2, 32767, 2,
+                                        VP_LUMINANCE), VP_OK);
+            r = vpRenderClassifiedVolume(v.vpc);
+            assert_true(r == VP_OK || r == VPERROR_SINGULAR);
+            (void)vpGetError(v.vpc);
+            extremes++;
+        }
+        free(wide);
+        assert_int_equal(vpSetImage(v.vpc, v.img, 32, 32, 32, VP_LUMINANCE),
+                         VP_OK);
+    }
     /* 1e6 on one axis: a thin slab seen edge-on stretched across */
     set_model(v.vpc, -1, 0);
     assert_int_equal(vpScale(v.vpc, 1e6, 1.0, 1.0), VP_OK);
