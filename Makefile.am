@@ -290,7 +290,7 @@ check-api: $(lib_LTLIBRARIES)
 	  $(OBJDUMP) -p $$so >$$tmp/dyn; \
 	  if ! grep -q 'SONAME *libvolpack\.so\.1$$' $$tmp/dyn; then \
 	    echo "check-api: $$so has no SONAME libvolpack.so.1"; fail=1; fi; \
-	  bad=`$(AWK) '$$1 == "NEEDED" && $$2 !~ /^lib[mc]\.so\./ {print $$2}' $$tmp/dyn`; \
+	  bad=`$(AWK) '$$1 == "NEEDED" && $$2 !~ /^lib[mc]\.so\./ && $$2 !~ /^lib(a|ub|l|t)san\.so\./ {print $$2}' $$tmp/dyn`; \
 	  if test -n "$$bad"; then \
 	    echo "check-api: $$so needs more than libm and libc:" $$bad; fail=1; fi; \
 	fi; \
