@@ -67,7 +67,7 @@ static int brute_opacity_byte(const vpContext *vpc, const unsigned char *vox,
 }
 
 /* Shade of one raw voxel on the 0..255 scale, not premultiplied. */
-static void brute_shade(const vpContext *vpc, const unsigned char *vox,
+void vp_shade_raw_voxel(const vpContext *vpc, const unsigned char *vox,
                         float *out)
 {
     const int CH = vpc->color_channels;
@@ -287,7 +287,7 @@ vpResult vpBruteForceRender(vpContext *vpc)
                     continue;
                 }
                 alpha = v->opac_correct[q];
-                brute_shade(vpc, p, shade);
+                vp_shade_raw_voxel(vpc, p, shade);
                 if (vpc->dc_enable) {
                     double depth = v->depth_000 + v->depth_di * i +
                                    v->depth_dj * j + v->depth_dk * k;

@@ -55,41 +55,10 @@ static unsigned char raw_opacity_byte(const vpContext *vpc,
 static void raw_color(const vpContext *vpc, const unsigned char *vox,
                       unsigned char *out)
 {
-    const int CH = vpc->color_channels;
     float s[3] = { 0.0f, 0.0f, 0.0f };
     int c;
-    if (vpc->shading_mode == VP_SHADE_CALLBACK) {
-        if (CH == 1)
-            vpc->gray_shade_func((void *)vox, &s[0], vpc->client_data);
-        else
-            vpc->rgb_shade_func((void *)vox, &s[0], &s[1], &s[2],
-                                vpc->client_data);
-    } else {
-        const int cf = vpc->color_field, nm = vpc->num_materials;
-        unsigned n = vp_field_value(vox + vpc->field_offset[cf],
-                                    vpc->field_size[cf]);
-        const float *row;
-        if (n > (unsigned)vpc->field_max[cf])
-            n = (unsigned)vpc->field_max[cf];
-        row = vpc->shade_color_table + (size_t)n * nm * CH;
-        if (nm == 1) {
-            for (c = 0; c < CH; c++)
-                s[c] = row[c];
-        } else {
-            const int wf = vpc->weight_field;
-            unsigned w = vp_field_value(vox + vpc->field_offset[wf],
-                                        vpc->field_size[wf]);
-            const float *wt;
-            int m;
-            if (w > (unsigned)vpc->field_max[wf])
-                w = (unsigned)vpc->field_max[wf];
-            wt = vpc->shade_weight_table + (size_t)w * nm;
-            for (m = 0; m < nm; m++)
-                for (c = 0; c < CH; c++)
-                    s[c] += row[m * CH + c] * wt[m];
-        }
-    }
-    for (c = 0; c < CH; c++)
+    vp_shade_raw_voxel(vpc, vox, s);
+    for (c = 0; c < vpc->color_channels; c++)
         out[c] = ext_byte(s[c]);
 }
 

@@ -228,6 +228,12 @@ unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
 
+/* ---- brute.c ---- */
+/* Shade of one raw voxel (lookup or callback), 0..255, not premultiplied;
+ * field values above their maximum are clamped. */
+void vp_shade_raw_voxel(const vpContext *vpc, const unsigned char *vox,
+                        float *out);
+
 /* ---- file.c ---- */
 /* All of n bytes through the context's read or write callback, in pieces
  * the callbacks' unsigned count can hold; 0 on a short or failed call. */
