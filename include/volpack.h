@@ -308,6 +308,11 @@ extern "C" {
 #define VP_STEREO_RIGHT_WARP_TIME   1508  /* vpGeti: us in the right warp */
 #define VP_STEREO_MAX_ANGLE         1509  /* vpGetd: largest accepted angle */
 
+/* threads (vpSeti/vpGeti): worker threads a render or classification may
+ * use; 1 (the default) runs everything on the calling thread */
+#define VP_NUM_THREADS              1520
+#define VP_MAX_THREADS              64    /* largest VP_NUM_THREADS */
+
 /* values of VP_STEREO_MODE */
 #define VP_STEREO_SEPARATE          7000
 #define VP_STEREO_LEFT_EYE          7001

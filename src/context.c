@@ -147,6 +147,7 @@ vpContext *vpCreateContext(void)
     vpc->pixel_type = VP_LUMINANCE;
     vpc->stereo_angle = 4.0;
     vpc->stereo_mode = VP_STEREO_LEFT_EYE;
+    vpc->num_threads = 1;
     vpc->stereo_reprojection = VP_REPROJECT_NEAREST;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
     return vpc;
@@ -304,6 +305,11 @@ vpResult vpSeti(vpContext *vpc, int option, int value)
         if (value != VP_REPROJECT_NEAREST && value != VP_REPROJECT_LINEAR)
             return vp_error(vpc, VPERROR_BAD_VALUE);
         vpc->stereo_reprojection = value;
+        break;
+    case VP_NUM_THREADS:
+        if (value < 1 || value > VP_MAX_THREADS)
+            return vp_error(vpc, VPERROR_BAD_VALUE);
+        vpc->num_threads = value;
         break;
     default:
         return vp_error(vpc, VPERROR_BAD_OPTION);
@@ -514,6 +520,7 @@ vpResult vpGeti(vpContext *vpc, int option, int *iptr)
     case VP_PIXEL_TYPE: *iptr = vpc->pixel_type; break;
     case VP_CLAMP_SHADE_TABLE: *iptr = vpc->clamp_shade_table; break;
     case VP_STEREO_MODE: *iptr = vpc->stereo_mode; break;
+    case VP_NUM_THREADS: *iptr = vpc->num_threads; break;
     case VP_STEREO_REPROJECTION: *iptr = vpc->stereo_reprojection; break;
     case VP_STEREO_AXIS_POLICY: *iptr = vpc->stereo_axis_policy; break;
     case VP_STEREO_LEFT_COMPOSITES:

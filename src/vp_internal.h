@@ -161,6 +161,9 @@ struct _vp_context {
     vpView view;
     vpIntImage ibuf;
 
+    /* worker threads (VP_NUM_THREADS), 1..VP_MAX_THREADS */
+    int num_threads;
+
     /* stereo */
     double stereo_angle;
     int stereo_mode, stereo_reprojection;

@@ -69,6 +69,18 @@ static void test_defaults(void **state)
     assert_int_equal(i, VP_STEREO_LEFT_EYE);
     assert_int_equal(vpGeti(vpc, VP_STEREO_REPROJECTION, &i), VP_OK);
     assert_int_equal(i, VP_REPROJECT_NEAREST);
+    /* one thread by default; the limits are enforced and leave it alone */
+    assert_int_equal(vpGeti(vpc, VP_NUM_THREADS, &i), VP_OK);
+    assert_int_equal(i, 1);
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 0), VPERROR_BAD_VALUE);
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, VP_MAX_THREADS + 1),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, -3), VPERROR_BAD_VALUE);
+    assert_int_equal(vpGeti(vpc, VP_NUM_THREADS, &i), VP_OK);
+    assert_int_equal(i, 1);
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, VP_MAX_THREADS), VP_OK);
+    assert_int_equal(vpGeti(vpc, VP_NUM_THREADS, &i), VP_OK);
+    assert_int_equal(i, VP_MAX_THREADS);
     vpDestroyContext(vpc);
     vpDestroyContext(NULL);     /* harmless */
 }
