@@ -47,6 +47,7 @@ libvolpack_core_la_SOURCES = \
 	src/resample.c \
 	src/octree.c \
 	src/raw.c \
+	src/threads.c \
 	src/unimpl.c
 libvolpack_core_la_LIBADD = $(LIBM)
 

@@ -23,6 +23,9 @@ AC_PROG_SED
 AM_PROG_AR
 LT_INIT
 LT_LIB_M
+# POSIX threads (VP_NUM_THREADS); in libc itself on glibc 2.34 and later
+AC_SEARCH_LIBS([pthread_create], [pthread], [],
+  [AC_MSG_ERROR([POSIX threads (pthread_create) are required])])
 PKG_PROG_PKG_CONFIG
 PKG_INSTALLDIR
 

@@ -360,4 +360,12 @@ void vp_clear_ibuf(vpIntImage *ib);
 void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
 int vp_pixel_bytes(int pixel_type);
 
+/* ---- threads.c ---- */
+/* Part index of count of a task; parts must write disjoint data. */
+typedef void (*vpTaskFunc)(void *arg, int index, int count);
+/* Runs fn(arg, i, count) for i = 0..count-1 (count clamped to 1 ..
+ * VP_MAX_THREADS), part 0 on the calling thread, and returns when all
+ * are done.  Never fails: a part whose thread cannot start runs here. */
+void vp_parallel(int count, vpTaskFunc fn, void *arg);
+
 #endif /* VP_INTERNAL_H */
