@@ -197,7 +197,7 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
 
 /* a' = 1-(1-a)^r and a'/a, tabulated over a in [0,1]; the ratio tends to r
  * as a tends to 0, so no division by a small a is needed at run time. */
-static void corr_tables(vpEyeTarget *t, double r)
+static void corr_tables(float *corr_a, float *corr_r, double r)
 {
     int i;
     for (i = 0; i <= VP_CORR_N + 1; i++) {
@@ -205,12 +205,13 @@ static void corr_tables(vpEyeTarget *t, double r)
         double ap;
         if (a > 1.0) a = 1.0;
         ap = a >= 1.0 ? 1.0 : -expm1(r * log1p(-a));
-        t->corr_a[i] = (float)ap;
-        t->corr_r[i] = (float)(a > 1e-9 ? ap / a : r);
+        corr_a[i] = (float)ap;
+        corr_r[i] = (float)(a > 1e-9 ? ap / a : r);
     }
 }
 
-static inline void correct(const vpEyeTarget *t, float *a, float *c, int ch)
+static inline __attribute__((always_inline)) void
+correct(const vpEyeTarget *t, float *a, float *c, int ch)
 {
     float x = *a * VP_CORR_N;
     int i = (int)x, k;
@@ -224,53 +225,70 @@ static inline void correct(const vpEyeTarget *t, float *a, float *c, int ch)
         c[k] *= r;
 }
 
-/* Composite every open segment of target t onto its pixel and empty it;
- * only the columns that received samples are visited. */
-static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
+/* Composite every open segment of target t onto its pixel and empty it.
+ * The open segments are listed as they open, so a flush costs what was
+ * re-projected, not the size of the image. */
+/* Composite segment sg onto pixel ti of target t (unless it is opaque)
+ * and empty the segment. */
+static inline __attribute__((always_inline)) void
+seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
+         const int CH)
 {
-    const int CH = st->channels, SS = CH + 1, PS = CH + 1;
-    const int TW = t->ib->width, TH = t->ib->height;
-    int P, Q, c;
-    for (Q = 0; Q < st->height; Q++) {
-        const int tq = Q + t->nv;
-        float *row = t->seg + (size_t)Q * st->width * SS;
-        if (t->lo[Q] > t->hi[Q])
-            continue;
-        for (P = t->lo[Q]; P <= t->hi[Q]; P++) {
-            float *sg = row + (size_t)P * SS;
-            const int tp = P + t->nu;
-            if (!(sg[CH] > 0.0f))
-                continue;
-            if (tq >= 0 && tq < TH && tp >= 0 && tp < TW) {
-                const size_t ti = (size_t)tq * TW + tp;
-                float a = sg[CH], col[3], *px, tt;
-                for (c = 0; c < CH; c++)
-                    col[c] = sg[c];
-                if (t->ib->lnk[ti] == 0) {
-                    if (t->correct)
-                        correct(t, &a, col, CH);
-                    px = t->ib->pix + ti * PS;
-                    tt = 1.0f - px[CH];
-                    for (c = 0; c < CH; c++)
-                        px[c] += col[c] * tt;
-                    px[CH] += a * tt;
-                    t->composites++;
-                    if (px[CH] >= st->max_opacity)
-                        t->ib->lnk[ti] = 1;
-                }
-            }
+    const int PS = CH + 1;
+    int c;
+    if (t->ib->lnk[ti] == 0 && sg[CH] > 0.0f) {
+        float a = sg[CH], col[3], *px, tt;
+        for (c = 0; c < CH; c++)
+            col[c] = sg[c];
+        if (t->correct)
+            correct(t, &a, col, CH);
+        px = t->ib->pix + ti * PS;
+        tt = 1.0f - px[CH];
+        for (c = 0; c < CH; c++)
+            px[c] += col[c] * tt;
+        px[CH] += a * tt;
+        t->composites++;
+        if (px[CH] >= st->max_opacity)
+            t->ib->lnk[ti] = 1;
+    }
+    for (c = 0; c <= CH; c++)
+        sg[c] = 0.0f;
+}
+
+static inline __attribute__((always_inline)) void
+flush_body(vpStereoTargets *st, vpEyeTarget *t, const int CH)
+{
+    const int SS = CH + 1;
+    const int W = st->width, TW = t->ib->width, TH = t->ib->height;
+    size_t n;
+    int c;
+    for (n = 0; n < t->nopen; n++) {
+        const uint32_t idx = t->open[n];
+        float *sg = t->seg + (size_t)idx * SS;
+        const int tq = (int)(idx / (uint32_t)W) + t->nv;
+        const int tp = (int)(idx % (uint32_t)W) + t->nu;
+        if (tq >= 0 && tq < TH && tp >= 0 && tp < TW)
+            seg_onto(st, t, sg, (size_t)tq * TW + tp, CH);
+        else
             for (c = 0; c <= CH; c++)
                 sg[c] = 0.0f;
-        }
-        t->lo[Q] = INT_MAX;
-        t->hi[Q] = -1;
     }
+    t->nopen = 0;
+}
+
+/* with the channel count a constant, the per-segment loops unroll */
+static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
+{
+    if (st->channels == 1)
+        flush_body(st, t, 1);
+    else
+        flush_body(st, t, 3);
 }
 
 static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             double slu, double slv, int su)
 {
-    int e, changed = 0;
+    int e;
     const int kk = ka->v->k_ascending ? k : ka->v->kcount - 1 - k;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
@@ -285,8 +303,6 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
             const float fu = (float)(tu - tsu), fv = (float)(tv - tsv);
             const int dsu = tsu - ((int)ceil(slu) - 1);
             const int dsv = tsv - ((int)ceil(slv) - 1);
-            if (!t->started || dsu != t->dsu || dsv != t->dsv)
-                changed = 1;
             t->started = 1;
             t->dsu = dsu;
             t->dsv = dsv;
@@ -308,11 +324,8 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
             t->nu = nu;
             t->nv = nv;
             t->started = 1;
-            changed = 1;
         }
     }
-    if (changed)
-        memset(st->blnk, 0, (size_t)st->width * st->height * sizeof(uint32_t));
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         t->rowoff = st->linear ? t->dsv : t->nv;
@@ -329,7 +342,6 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
 {
     const int PS = st->channels + 1;
     int e;
-    st->row_blnk = st->blnk + (size_t)row * st->width + su;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         const int tq = row + t->rowoff;
@@ -346,37 +358,45 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
         }
         if (!st->linear) {
             t->srow = t->seg + ((size_t)row * st->width + su) * PS;
-            t->slo = &t->lo[row];
-            t->shi = &t->hi[row];
+            t->rowbase = (uint32_t)((size_t)row * st->width + su);
         }
     }
     st->row_su = su;
 }
 
-/* Whether target t can take no more samples through rendered pixel p of
- * this row: the pixel lies outside it, is opaque, or (nearest) would be
- * opaque once the open segment is composited onto it. */
-static inline int target_full(const vpStereoTargets *st, const vpEyeTarget *t,
-                              int p)
+/* The run of rendered pixels from p (this row) through which target t
+ * can take no more samples, 0 if it can take one at p.  Columns whose
+ * target pixel lies outside the target image are full; inside, fullness
+ * is the target's own opaque-pixel links, compressed as the mono kernel
+ * compresses its own, so no per-rendered-pixel state has to be rebuilt
+ * when the offset changes.  Nearest: a target pixel that the open
+ * segment would make opaque gets that segment now, which makes it opaque
+ * (as the exact render would have at that sample) and its links valid. */
+static inline int target_run(vpStereoTargets *st, vpEyeTarget *t, int p)
 {
     const int q = p + t->qoff;
-    float ta, sa;
-    if (p < t->pmin || p > t->pmax || t->tlnk[q] != 0)
-        return 1;
-    if (st->linear)
-        return 0;
-    ta = t->trow[(size_t)q * (st->channels + 1) + st->channels];
-    sa = t->srow[(size_t)p * (st->channels + 1) + st->channels];
-    return ta + sa * (1.0f - ta) >= st->max_opacity;
-}
-
-static inline int targets_full(const vpStereoTargets *st, int p)
-{
-    int e;
-    for (e = 0; e < st->count; e++)
-        if (!target_full(st, &st->t[e], p))
+    if (p < t->pmin)
+        return t->pmin - p;
+    if (p > t->pmax)
+        return INT_MAX / 2;
+    if (t->tlnk[q] == 0) {
+        const int CH = st->channels;
+        const float *sg;
+        float ta;
+        if (st->linear)
             return 0;
-    return 1;
+        sg = t->srow + (size_t)p * (CH + 1);
+        ta = t->trow[(size_t)q * (CH + 1) + CH];
+        if (!(ta + sg[CH] * (1.0f - ta) >= st->max_opacity))
+            return 0;
+        if (CH == 1)
+            seg_onto(st, t, (float *)sg, (size_t)(t->tlnk - t->ib->lnk) + q, 1);
+        else
+            seg_onto(st, t, (float *)sg, (size_t)(t->tlnk - t->ib->lnk) + q, 3);
+        if (t->tlnk[q] == 0)
+            return 0;           /* rounding: not opaque after all */
+    }
+    return opaque_run(t->tlnk, q, t->ib->width);
 }
 
 /* Linear: reload the four voxels with each target eye's own opacity
@@ -421,72 +441,75 @@ static inline int targets_full(const vpStereoTargets *st, int p)
         }                                                                  \
     } while (0)
 
-/* Nearest: add one sample to each target's open segment at pixel p. */
-static inline void seg_deliver(vpStereoTargets *st, int p, float a,
-                               const float *c)
+/* Nearest: add one sample to the open segment of pixel p of target t.
+ * "over" into a per-segment accumulator: the segment's colour and opacity
+ * are built without dividing by a transparency that can reach 0. */
+#define SEG_ADD(t, p)                                                      \
+    do {                                                                   \
+        float *sg_ = (t)->srow + (size_t)(p) * PS;                         \
+        float st_ = 1.0f - sg_[KCH];                                       \
+        if (sg_[KCH] == 0.0f)   /* opens: aa_ > minop >= 0 keeps it open */ \
+            (t)->open[(t)->nopen++] = (t)->rowbase + (uint32_t)(p);        \
+        for (c_ = 0; c_ < KCH; c_++)                                       \
+            sg_[c_] += cc_[c_] * st_;                                      \
+        sg_[KCH] += aa_ * st_;                                             \
+    } while (0)
+
+/* ... to every target that can still take it (target_run also hands a
+ * segment that has made its target pixel opaque over to it) */
+#define SEG_DELIVER(p)                                                     \
+    do {                                                                   \
+        int e_;                                                            \
+        for (e_ = 0; e_ < st->count; e_++)                                 \
+            if (target_run(st, &st->t[e_], (p)) == 0)                      \
+                SEG_ADD(&st->t[e_], (p));                                  \
+    } while (0)
+
+/* Pixels from p that every image can skip, 0 if one still takes samples
+ * at p: the shortest of the eyes' runs. */
+static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
+                           int end, int direct)
 {
-    const int CH = st->channels, SS = CH + 1;
-    int e, k;
+    int s = INT_MAX, e;
+    if (direct) {
+        if (lnk[p] == 0)
+            return 0;
+        s = opaque_run(lnk, p, end);
+    }
     for (e = 0; e < st->count; e++) {
-        vpEyeTarget *t = &st->t[e];
-        float *sg, tt;
-        if (target_full(st, t, p))
-            continue;
-        sg = t->srow + (size_t)p * SS;
-        tt = 1.0f - sg[CH];
-        for (k = 0; k < CH; k++)
-            sg[k] += c[k] * tt;
-        sg[CH] += a * tt;
-        if (p + st->row_su < *t->slo) *t->slo = p + st->row_su;
-        if (p + st->row_su > *t->shi) *t->shi = p + st->row_su;
+        const int r = target_run(st, &st->t[e], p);
+        if (r == 0)
+            return 0;
+        if (r < s)
+            s = r;
     }
+    return s;
 }
 
-/* Rendered pixel p can be skipped: every image is full there.  A pixel
- * found full gets a link, so later rows and slices jump over it. */
-static inline int all_full(vpStereoTargets *st, const uint32_t *lnk, int p,
-                           int direct)
-{
-    if (direct && lnk[p] == 0)
-        return 0;               /* the common case: the rendered eye needs it */
-    if (st->row_blnk[p] != 0)
-        return 1;
-    if (targets_full(st, p)) {
-        st->row_blnk[p] = 1;
-        return 1;
-    }
-    return 0;
-}
+/* the common case, a rendered pixel still taking samples, stays inline;
+ * the run found is kept for OPAQUE_RUN, which always follows */
+#define PIXEL_OPAQUE(p)                                                    \
+    ((!direct || lnk[p] != 0) &&                                           \
+     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct)) != 0)
+#define OPAQUE_RUN(p) skip_s_
 
-/* The run of skippable pixels from p (which is skippable), following and
- * compressing the links as the mono kernel does. */
-static inline int run_of(vpStereoTargets *st, const uint32_t *lnk, int p,
-                         int end, int direct)
-{
-    uint32_t *bl = st->row_blnk;
-    uint32_t s = bl[p];
-    for (;;) {
-        while (p + (int)s < end && bl[p + s] != 0)
-            s += bl[p + s];
-        if (p + (int)s < end && all_full(st, lnk, p + s, direct))
-            continue;
-        break;
-    }
-    bl[p] = s;
-    return (int)s;
-}
-
-#define PIXEL_OPAQUE(p) all_full(st, lnk, (p), direct)
-#define OPAQUE_RUN(p) run_of(st, lnk, (p), lnk_end, direct)
+/* Nearest.  While the rendered pixel is still taking samples its segment
+ * takes them too, unchecked: the target pixel changes only at a flush,
+ * and a flush onto an opaque target pixel drops the segment, so checking
+ * here would only repeat work (the left eye alone has one target).  A
+ * rendered pixel that is opaque goes on feeding the targets that can
+ * still take samples. */
 #define SAMPLE_AND_COMPOSITE(p)                                            \
     do {                                                                   \
         RESAMPLE();                                                        \
-        if (direct && aa_ > minop && lnk[p] == 0)                          \
-            COMPOSITE_DIRECT(p, (void)0);                                  \
-        if (st->linear)                                                    \
-            LIN_DELIVER(p);                                                \
-        else if (aa_ > minop)                                              \
-            seg_deliver(st, (p), aa_, cc_);                                \
+        if (aa_ > minop) {                                                 \
+            if (direct && lnk[p] == 0) {                                   \
+                COMPOSITE_DIRECT(p, (void)0);                              \
+                SEG_ADD(&st->t[0], (p));                                   \
+            } else {                                                       \
+                SEG_DELIVER(p);                                            \
+            }                                                              \
+        }                                                                  \
     } while (0)
 
 #define KNAME comps_g1
@@ -525,10 +548,60 @@ static inline int run_of(vpStereoTargets *st, const uint32_t *lnk, int p,
 #define KSTEREO 1
 #include "composite_body.h"
 
-static const vpKernel stereo_kernels[3][2] = {
-    { comps_g1, comps_c1 },
-    { comps_gn, comps_cn },
-    { comps_gp, comps_cp },
+#undef SAMPLE_AND_COMPOSITE
+/* Linear: every sample, re-sampled with the target's own weights, goes
+ * straight into the target image. */
+#define SAMPLE_AND_COMPOSITE(p)                                            \
+    do {                                                                   \
+        RESAMPLE();                                                        \
+        if (direct && aa_ > minop && lnk[p] == 0)                          \
+            COMPOSITE_DIRECT(p, (void)0);                                  \
+        LIN_DELIVER(p);                                                    \
+    } while (0)
+
+#define KNAME compl_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 2
+#include "composite_body.h"
+
+#define KNAME compl_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 2
+#include "composite_body.h"
+
+#define KNAME compl_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 2
+#include "composite_body.h"
+
+#define KNAME compl_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 2
+#include "composite_body.h"
+
+#define KNAME compl_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 2
+#include "composite_body.h"
+
+#define KNAME compl_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 2
+#include "composite_body.h"
+
+static const vpKernel stereo_kernels[2][3][2] = {
+    { { comps_g1, comps_c1 },
+      { comps_gn, comps_cn },
+      { comps_gp, comps_cp } },
+    { { compl_g1, compl_c1 },
+      { compl_gn, compl_cn },
+      { compl_gp, compl_cp } },
 };
 
 vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
@@ -557,10 +630,28 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
         }
         /* each eye gets its own opacity correction where the shears differ */
         t->correct = (Lt != Lr);
-        if (t->correct)
-            corr_tables(t, Lt / Lr);
+        if (t->correct) {
+            const size_t n = VP_CORR_N + 2;
+            float *tab = vpc->stereo_buf[4 + e];
+            if (tab == NULL) {
+                tab = vp_calloc(vpc, 2 * n * sizeof(float),
+                                "stereo opacity correction");
+                if (tab == NULL)
+                    return vp_error(vpc, VPERROR_NO_MEMORY);
+                vpc->stereo_buf[4 + e] = tab;
+                vpc->stereo_cap[4 + e] = 2 * n * sizeof(float);
+                vpc->stereo_corr_ratio[e] = 0.0;
+            }
+            if (vpc->stereo_corr_ratio[e] != Lt / Lr) {
+                corr_tables(tab, tab + n, Lt / Lr);
+                vpc->stereo_corr_ratio[e] = Lt / Lr;
+            }
+            t->corr_a = tab;
+            t->corr_r = tab + n;
+        }
     }
-    stereo_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3](ka);
+    stereo_kernels[st->linear][vp_kernel_shading(vpc)]
+                  [vpc->color_channels == 3](ka);
     if (!st->linear)
         for (e = 0; e < st->count; e++)
             if (st->t[e].started)

@@ -6,7 +6,8 @@
  *   KSHADE  0: lookup, one material; 1: lookup, several materials;
  *           2: shade callback
  *   KSTEREO 0: one intermediate image; 1: also re-project onto the
- *           stereo targets of ka->st (see vpStereoTargets in composite.c)
+ *           stereo targets of ka->st, nearest; 2: linear (see
+ *           vpStereoTargets in composite.c)
  *
  * The body walks the run-length slices front to back.  Each intermediate
  * scanline of a slice mixes two voxel scanlines ("top" j-1 and "bottom"
@@ -141,7 +142,8 @@ static void KNAME(vpKArgs *ka)
             const unsigned char *prt = NULL, *prb = NULL;
             const unsigned char *crt = NULL, *crb = NULL;
 #if KSTEREO
-            vp_stereo_row(st, sv + j, su);
+            int row_ready = 0;      /* targets set up for this row yet? */
+            int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */
 #endif
             for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0.0f;
             if (j > 0) {
@@ -164,6 +166,14 @@ static void KNAME(vpKArgs *ka)
                 n = tl < bl ? tl : bl;
                 if (n > icount - p) n = icount - p;
 
+#if KSTEREO
+                /* many rows are wholly transparent: set the targets up
+                 * only for rows that have a voxel (have_prev implies one) */
+                if (!row_ready && (tnz || bnz)) {
+                    vp_stereo_row(st, sv + j, su);
+                    row_ready = 1;
+                }
+#endif
                 if (!tnz && !bnz) {
                     /* both transparent: only pixel p still sees voxel p-1 */
                     if (have_prev) {

@@ -165,7 +165,7 @@ void vpDestroyContext(vpContext *vpc)
     vp_ibuf_free(vpc, &vpc->ibuf);
     vp_ibuf_free(vpc, &vpc->ibuf_right);
     vp_ibuf_free(vpc, &vpc->ibuf_middle);
-    for (i = 0; i < 5; i++)
+    for (i = 0; i < VP_STEREO_NBUF; i++)
         vp_free(vpc, vpc->stereo_buf[i]);
     free(vpc);
 }

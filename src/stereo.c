@@ -99,25 +99,23 @@ static void *scratch(vpContext *vpc, int n, size_t bytes, int *fresh)
     return vpc->stereo_buf[n];
 }
 
-/* Segment state of target e for a rendered image of w x h.  The final
- * flush of every render empties all segments, so the buffer stays zero
- * from one render to the next and needs no clearing. */
+/* Segment state of target e for a rendered image of w x h: the segments
+ * and the list of open ones (each pixel opens at most once per flush).
+ * The final flush of every render empties all segments, so the buffer
+ * stays zero from one render to the next and needs no clearing. */
 static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
                              int h, int nearest)
 {
     size_t seg = (size_t)w * h * (vpc->color_channels + 1) * sizeof(float);
-    int q, fresh;
+    int fresh;
     if (!nearest)
         return VP_OK;           /* linear re-projection keeps no segments */
     t->seg = scratch(vpc, 2 * e, seg, &fresh);
-    t->lo = scratch(vpc, 2 * e + 1, 2 * (size_t)h * sizeof(int), &fresh);
-    if (t->seg == NULL || t->lo == NULL)
+    t->open = scratch(vpc, 2 * e + 1, (size_t)w * h * sizeof(uint32_t),
+                      &fresh);
+    if (t->seg == NULL || t->open == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
-    t->hi = t->lo + h;
-    for (q = 0; q < h; q++) {
-        t->lo[q] = INT_MAX;
-        t->hi[q] = -1;
-    }
+    t->nopen = 0;
     return VP_OK;
 }
 
@@ -147,7 +145,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     long long *twarp[2];
     vpResult r;
     long long t0, t1;
-    int e, ntargets, fresh, fallback = 0;
+    int e, ntargets, fallback = 0;
     const int middle = vpc != NULL && vpc->stereo_mode == VP_STEREO_MIDDLE_EYE;
 
     if (vpc == NULL)
@@ -223,11 +221,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             return r;
     st.count = ntargets;
     st.linear = vpc->stereo_reprojection == VP_REPROJECT_LINEAR;
-    st.blnk = scratch(vpc, 4, (size_t)rib->width * rib->height *
-                                  sizeof(uint32_t), &fresh);
-    r = st.blnk == NULL ? vp_error(vpc, VPERROR_NO_MEMORY) : VP_OK;
-    if (r == VP_OK)
-        memset(st.blnk, 0, (size_t)rib->width * rib->height * sizeof(uint32_t));
+    r = VP_OK;
     for (e = 0; e < ntargets && r == VP_OK; e++) {
         st.t[e].ib = tib[e];
         r = target_alloc(vpc, e, &st.t[e], rib->width, rib->height,

@@ -174,9 +174,13 @@ struct _vp_context {
     vpIntImage ibuf_right;
     vpIntImage ibuf_middle;
     /* stereo scratch, kept between renders (fresh pages cost more than
-     * clearing): segments and row ranges per target, skip links */
-    void *stereo_buf[5];
-    size_t stereo_cap[5];
+     * clearing): segments and lists of open ones per target, and each
+     * target's opacity-correction tables with the ratio they were built
+     * for (0: none yet), which rarely changes from one render to the next */
+#define VP_STEREO_NBUF 6
+    void *stereo_buf[VP_STEREO_NBUF];
+    size_t stereo_cap[VP_STEREO_NBUF];
+    double stereo_corr_ratio[2];
 
     /* callbacks */
     vpIOFunc read_func, write_func;
@@ -301,10 +305,12 @@ typedef struct {
     vpIntImage *ib;             /* its intermediate image */
     float *seg;                 /* nearest: per rendered pixel, the open
                                    segment (colour[CH], alpha) */
-    int *lo, *hi;               /* per rendered row, columns with segments */
+    uint32_t *open;             /* rendered pixels with an open segment */
+    size_t nopen;
+    uint32_t rowbase;           /* index of the current row's first pixel */
     int nu, nv, started;
     int correct;                /* the eyes' opacity corrections differ */
-    float corr_a[VP_CORR_N + 2], corr_r[VP_CORR_N + 2];
+    const float *corr_a, *corr_r;   /* VP_CORR_N + 2 entries each */
     long long composites;       /* composites into ib */
     /* linear: this slice's bilinear weights, integer pixel offset from
      * the rendered slice, and depth cue */
@@ -316,17 +322,12 @@ typedef struct {
     uint32_t *tlnk;
     int qoff, pmin, pmax, cmin, cmax, rowoff;
     float *srow;                /* nearest: segments of the rendered row */
-    int *slo, *shi;
 } vpEyeTarget;
 
 struct vpStereoTargets {
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
     int row_su;                 /* first column of the current slice row */
-    uint32_t *blnk;             /* links over rendered pixels where every
-                                   image is full (valid until an offset
-                                   changes: fullness only grows until then) */
-    uint32_t *row_blnk;
     double max_opacity;
     float min_opacity;
     vpEyeTarget t[2];
