@@ -158,6 +158,8 @@ void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
     ka->weight_max = vpc->num_materials > 1 &&
                              vpc->field_max[vpc->weight_field] > 0
                          ? (unsigned)vpc->field_max[vpc->weight_field] : 0;
+    ka->band = 0;
+    ka->band_count = 1;
     ka->min_opacity = (float)vpc->min_opacity;
     ka->max_opacity = vpc->max_opacity;
     ka->dc = vpc->dc_enable;
@@ -174,13 +176,51 @@ void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
     }
 }
 
+typedef struct {
+    vpKArgs ka[VP_MAX_THREADS];
+    vpKernel kernel;
+} vpBands;
+
+static void composite_band(void *arg, int index, int count)
+{
+    vpBands *b = arg;
+    (void)count;
+    b->kernel(&b->ka[index]);
+}
+
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib)
 {
-    vpKArgs ka;
-    vp_kargs_init(vpc, v, rle, ib, &ka);
-    mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3](&ka);
-    vpc->stereo_left_composites = ka.composites;
+    const vpKernel kernel =
+        mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3];
+    /* a band per thread is pointless below a few bands of rows; the
+     * callback shader runs application code, which may not be reentrant */
+    int n = vpc->num_threads, i;
+    if (n > ib->height / (2 * VP_BAND_ROWS))
+        n = ib->height / (2 * VP_BAND_ROWS);
+    if (vpc->shading_mode == VP_SHADE_CALLBACK || n < 1)
+        n = 1;
+    if (n == 1) {
+        vpKArgs ka;
+        vp_kargs_init(vpc, v, rle, ib, &ka);
+        kernel(&ka);
+        vpc->stereo_left_composites = ka.composites;
+    } else {
+        vpBands *b = vp_alloc(vpc, sizeof(*b), "thread bands");
+        if (b == NULL)
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        b->kernel = kernel;
+        for (i = 0; i < n; i++) {
+            vp_kargs_init(vpc, v, rle, ib, &b->ka[i]);
+            b->ka[i].band = i;
+            b->ka[i].band_count = n;
+        }
+        vp_parallel(n, composite_band, b);
+        vpc->stereo_left_composites = 0;
+        for (i = 0; i < n; i++)
+            vpc->stereo_left_composites += b->ka[i].composites;
+        vp_free(vpc, b);
+    }
     return VP_OK;
 }
 

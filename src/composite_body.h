@@ -129,6 +129,8 @@ static void KNAME(vpKArgs *ka)
         vp_stereo_slice(ka, st, k, slu, slv, su);
 #endif
 
+        if (ka->band == 0 && ka->vpc->status_func != NULL)
+            vp_status(ka->vpc, (double)kk / kcount);
         for (j = 0; j <= jcount; j++) {
             /* cursors over the top (j-1) and bottom (j) voxel scanlines */
             const unsigned char *tr = NULL, *td = NULL, *br = NULL, *bd = NULL;
@@ -141,6 +143,11 @@ static void KNAME(vpKArgs *ka)
             /* the records behind the four voxels (stereo re-sampling) */
             const unsigned char *prt = NULL, *prb = NULL;
             const unsigned char *crt = NULL, *crb = NULL;
+            /* threads own interleaved bands of intermediate rows, so that
+             * every pixel is composited by one thread in slice order */
+            if (ka->band_count > 1 &&
+                ((sv + j) / VP_BAND_ROWS) % ka->band_count != ka->band)
+                continue;
 #if KSTEREO
             int row_ready = 0;      /* targets set up for this row yet? */
             int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */

@@ -294,7 +294,12 @@ typedef struct {
     double dc_step, dc_scale;
     long long composites;       /* samples composited into ib */
     vpStereoTargets *st;        /* re-projection targets, or NULL */
+    /* this thread's share: intermediate rows r with
+     * (r / VP_BAND_ROWS) % band_count == band (1 band: all rows, and
+     * this pass reports progress) */
+    int band, band_count;
 } vpKArgs;
+#define VP_BAND_ROWS 4
 int vp_kernel_shading(const vpContext *vpc);
 
 /* Stereo re-projection targets: eyes that receive the rendered view's

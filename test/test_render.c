@@ -209,7 +209,9 @@ static void check_kernel(int channels, int materials, double minop,
                          double maxop, int depth_cue)
 {
     static scene s;
-    int vi, axes_seen[3] = { 0, 0, 0 };
+    static const int threads[] = { 1, 2, 3, 7 };
+    int vi, ti, axes_seen[3] = { 0, 0, 0 };
+    long long comps1 = 0;
     make_scene(&s, channels, materials, minop);
     assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64 * 3,
                                 channels == 3 ? VP_RGB : VP_LUMINANCE), VP_OK);
@@ -229,24 +231,37 @@ static void check_kernel(int channels, int materials, double minop,
                                          s.vpc->view.int_width,
                                          s.vpc->view.int_height,
                                          channels), VP_OK);
-        vp_clear_ibuf(&s.vpc->ibuf);
-        assert_int_equal(vp_composite(s.vpc, &s.vpc->view, rle,
-                                      &s.vpc->ibuf), VP_OK);
         n = (size_t)s.vpc->view.int_width * s.vpc->view.int_height *
             (channels + 1);
         ref = malloc(n * sizeof(float));
         assert_non_null(ref);
         reference_composite(s.vpc, &s.vpc->view, rle, ref);
-        if (memcmp(ref, s.vpc->ibuf.pix, n * sizeof(float)) != 0) {
-            size_t q, bad = 0;
-            for (q = 0; q < n; q++)
-                if (ref[q] != s.vpc->ibuf.pix[q]) bad++;
-            free(ref);
-            fail_msg("view %d (yaw %g pitch %g axis %d): %zu of %zu floats "
-                     "differ (ch %d mat %d minop %g maxop %g)", vi,
-                     views[vi].yaw, views[vi].pitch, s.vpc->view.axis, bad, n,
-                     channels, materials, minop, maxop);
+        /* the kernel on one thread and split into bands of rows over
+         * several (VP_NUM_THREADS): the same floats as the reference */
+        for (ti = 0; ti < (int)(sizeof(threads) / sizeof(threads[0])); ti++) {
+            long long comps;
+            assert_int_equal(vpSeti(s.vpc, VP_NUM_THREADS, threads[ti]),
+                             VP_OK);
+            vp_clear_ibuf(&s.vpc->ibuf);
+            assert_int_equal(vp_composite(s.vpc, &s.vpc->view, rle,
+                                          &s.vpc->ibuf), VP_OK);
+            comps = s.vpc->stereo_left_composites;
+            if (ti == 0)
+                comps1 = comps;
+            assert_true(comps == comps1);   /* the same work, shared out */
+            if (memcmp(ref, s.vpc->ibuf.pix, n * sizeof(float)) != 0) {
+                size_t q, bad = 0;
+                for (q = 0; q < n; q++)
+                    if (ref[q] != s.vpc->ibuf.pix[q]) bad++;
+                free(ref);
+                fail_msg("view %d (yaw %g pitch %g axis %d), %d threads: "
+                         "%zu of %zu floats differ (ch %d mat %d minop %g "
+                         "maxop %g)", vi, views[vi].yaw, views[vi].pitch,
+                         s.vpc->view.axis, threads[ti], bad, n, channels,
+                         materials, minop, maxop);
+            }
         }
+        assert_int_equal(vpSeti(s.vpc, VP_NUM_THREADS, 1), VP_OK);
         free(ref);
     }
     /* the views cover every principal axis */
