@@ -4,6 +4,7 @@
  */
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 #include "vp_internal.h"
 
@@ -188,18 +189,26 @@ static void composite_band(void *arg, int index, int count)
     b->kernel(&b->ka[index]);
 }
 
+/* Threads for compositing into ib: a band per thread is pointless below
+ * a few bands of rows; the callback shader runs application code, which
+ * may not be reentrant. */
+static int band_threads(const vpContext *vpc, const vpIntImage *ib)
+{
+    int n = vpc->num_threads;
+    if (n > ib->height / (2 * VP_BAND_ROWS))
+        n = ib->height / (2 * VP_BAND_ROWS);
+    if (vpc->shading_mode == VP_SHADE_CALLBACK || n < 1)
+        n = 1;
+    return n;
+}
+
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib)
 {
     const vpKernel kernel =
         mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3];
-    /* a band per thread is pointless below a few bands of rows; the
-     * callback shader runs application code, which may not be reentrant */
-    int n = vpc->num_threads, i;
-    if (n > ib->height / (2 * VP_BAND_ROWS))
-        n = ib->height / (2 * VP_BAND_ROWS);
-    if (vpc->shading_mode == VP_SHADE_CALLBACK || n < 1)
-        n = 1;
+    const int n = band_threads(vpc, ib);
+    int i;
     if (n == 1) {
         vpKArgs ka;
         vp_kargs_init(vpc, v, rle, ib, &ka);
@@ -328,7 +337,7 @@ static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
 static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             double slu, double slv, int su)
 {
-    int e;
+    int e, remap = 0;
     const int kk = ka->v->k_ascending ? k : ka->v->kcount - 1 - k;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
@@ -343,6 +352,7 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
             const float fu = (float)(tu - tsu), fv = (float)(tv - tsv);
             const int dsu = tsu - ((int)ceil(slu) - 1);
             const int dsv = tsv - ((int)ceil(slv) - 1);
+            remap |= t->started && dsv != t->dsv;
             t->started = 1;
             t->dsu = dsu;
             t->dsv = dsv;
@@ -359,13 +369,22 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
         nu = (int)floor(ou + 0.5);
         nv = (int)floor(ov + 0.5);
         if (!t->started || nu != t->nu || nv != t->nv) {
-            if (t->started)
+            if (t->started) {
                 stereo_flush(st, t);
+                remap |= nv != t->nv;
+            }
             t->nu = nu;
             t->nv = nv;
             t->started = 1;
         }
     }
+    /* Threads own bands of rendered rows and so of target rows, while the
+     * row offset holds.  When it changes, a thread would start writing
+     * target rows another may still be compositing (or flushing) for
+     * earlier slices: all meet here first.  Every thread takes the same
+     * decisions slice by slice, so all reach the barrier together. */
+    if (remap && st->barrier != NULL)
+        pthread_barrier_wait(st->barrier);
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         t->rowoff = st->linear ? t->dsv : t->nv;
@@ -644,6 +663,80 @@ static const vpKernel stereo_kernels[2][3][2] = {
       { compl_gp, compl_cp } },
 };
 
+/* the flushes after the last slice */
+static void stereo_finish(vpStereoTargets *st)
+{
+    int e;
+    if (!st->linear)
+        for (e = 0; e < st->count; e++)
+            if (st->t[e].started)
+                stereo_flush(st, &st->t[e]);
+}
+
+typedef struct {
+    vpKArgs ka[VP_MAX_THREADS];
+    vpStereoTargets st[VP_MAX_THREADS];
+    pthread_barrier_t barrier;
+    vpKernel kernel;
+} vpStereoBands;
+
+static void stereo_band(void *arg, int index, int count)
+{
+    vpStereoBands *b = arg;
+    (void)count;
+    b->kernel(&b->ka[index]);
+    /* the last mapping holds to the end: this band's target rows are its
+     * own, whatever the others are still doing */
+    stereo_finish(&b->st[index]);
+}
+
+/* The stereo pass over n threads, each with its own copy of the targets
+ * (row cursors, counters, a share of the open-segment lists sized to its
+ * rows).  Returns 0 when done; -1 if the threads could not start and -2
+ * if memory ran out (nothing written either way). */
+static int stereo_bands(vpContext *vpc, vpKArgs *ka, vpKernel kernel, int n)
+{
+    vpStereoTargets *st = ka->st;
+    vpStereoBands *b = vp_alloc(vpc, sizeof(*b), "stereo thread bands");
+    size_t off = 0;
+    int i, e, r, ok;
+    if (b == NULL)
+        return -2;
+    if (pthread_barrier_init(&b->barrier, NULL, (unsigned)n) != 0) {
+        vp_free(vpc, b);
+        return -1;
+    }
+    b->kernel = kernel;
+    for (i = 0; i < n; i++) {
+        size_t rows = 0;
+        for (r = 0; r < st->height; r++)
+            rows += (r / VP_BAND_ROWS) % n == i;
+        b->st[i] = *st;
+        b->st[i].barrier = &b->barrier;
+        for (e = 0; e < st->count; e++) {
+            b->st[i].t[e].nopen = 0;
+            if (!st->linear)
+                b->st[i].t[e].open = st->t[e].open + off;
+        }
+        off += rows * (size_t)st->width;
+        b->ka[i] = *ka;
+        b->ka[i].st = &b->st[i];
+        b->ka[i].band = i;
+        b->ka[i].band_count = n;
+        b->ka[i].composites = 0;
+    }
+    ok = vp_parallel_all(n, stereo_band, b) == 0;
+    if (ok)
+        for (i = 0; i < n; i++) {
+            ka->composites += b->ka[i].composites;
+            for (e = 0; e < st->count; e++)
+                st->t[e].composites += b->st[i].t[e].composites;
+        }
+    pthread_barrier_destroy(&b->barrier);
+    vp_free(vpc, b);
+    return ok ? 0 : -1;
+}
+
 vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
 {
     vpStereoTargets *st = ka->st;
@@ -690,11 +783,18 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
             t->corr_r = tab + n;
         }
     }
-    stereo_kernels[st->linear][vp_kernel_shading(vpc)]
-                  [vpc->color_channels == 3](ka);
-    if (!st->linear)
-        for (e = 0; e < st->count; e++)
-            if (st->t[e].started)
-                stereo_flush(st, &st->t[e]);
+    {
+        const vpKernel kernel = stereo_kernels[st->linear]
+                                              [vp_kernel_shading(vpc)]
+                                              [vpc->color_channels == 3];
+        const int n = band_threads(vpc, ka->ib);
+        const int r = n > 1 ? stereo_bands(vpc, ka, kernel, n) : -1;
+        if (r == 0)
+            return VP_OK;
+        if (r == -2)
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        kernel(ka);         /* one thread, or threads could not start */
+        stereo_finish(st);
+    }
     return VP_OK;
 }

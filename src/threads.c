@@ -12,10 +12,18 @@
 #include <pthread.h>
 #include "vp_internal.h"
 
+/* vp_parallel_all's start gate: threads wait until all exist */
+typedef struct {
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    int state;                  /* 0 wait, 1 run, -1 give up */
+} vpGate;
+
 typedef struct {
     vpTaskFunc fn;
     void *arg;
     int index, count;
+    vpGate *gate;
 } vpTaskPart;
 
 static void *run_part(void *p)
@@ -52,4 +60,61 @@ void vp_parallel(int count, vpTaskFunc fn, void *arg)
         else
             fn(arg, i, count);
     }
+}
+
+static void *run_gated(void *p)
+{
+    vpTaskPart *t = p;
+    int state;
+    pthread_mutex_lock(&t->gate->mu);
+    while (t->gate->state == 0)
+        pthread_cond_wait(&t->gate->cv, &t->gate->mu);
+    state = t->gate->state;
+    pthread_mutex_unlock(&t->gate->mu);
+    if (state > 0)
+        t->fn(t->arg, t->index, t->count);
+    return NULL;
+}
+
+static void open_gate(vpGate *g, int state)
+{
+    pthread_mutex_lock(&g->mu);
+    g->state = state;
+    pthread_cond_broadcast(&g->cv);
+    pthread_mutex_unlock(&g->mu);
+}
+
+int vp_parallel_all(int count, vpTaskFunc fn, void *arg)
+{
+    pthread_t tid[VP_MAX_THREADS];
+    vpTaskPart part[VP_MAX_THREADS];
+    vpGate gate;
+    int i, made;
+
+    if (count < 2 || count > VP_MAX_THREADS)
+        return -1;
+    if (pthread_mutex_init(&gate.mu, NULL) != 0)
+        return -1;
+    if (pthread_cond_init(&gate.cv, NULL) != 0) {
+        pthread_mutex_destroy(&gate.mu);
+        return -1;
+    }
+    gate.state = 0;
+    for (made = 1; made < count; made++) {
+        part[made].fn = fn;
+        part[made].arg = arg;
+        part[made].index = made;
+        part[made].count = count;
+        part[made].gate = &gate;
+        if (pthread_create(&tid[made], NULL, run_gated, &part[made]) != 0)
+            break;
+    }
+    open_gate(&gate, made == count ? 1 : -1);
+    if (made == count)
+        fn(arg, 0, count);
+    for (i = 1; i < made; i++)
+        pthread_join(tid[i], NULL);
+    pthread_cond_destroy(&gate.cv);
+    pthread_mutex_destroy(&gate.mu);
+    return made == count ? 0 : -1;
 }

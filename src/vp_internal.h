@@ -330,6 +330,8 @@ typedef struct {
 } vpEyeTarget;
 
 struct vpStereoTargets {
+    void *barrier;              /* threads: pthread_barrier_t of the bands,
+                                   met when a target row offset changes */
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
     int row_su;                 /* first column of the current slice row */
@@ -373,5 +375,9 @@ typedef void (*vpTaskFunc)(void *arg, int index, int count);
  * VP_MAX_THREADS), part 0 on the calling thread, and returns when all
  * are done.  Never fails: a part whose thread cannot start runs here. */
 void vp_parallel(int count, vpTaskFunc fn, void *arg);
+/* The same with all count parts running at once (2 <= count <=
+ * VP_MAX_THREADS), for parts that wait for each other; returns -1 and
+ * runs nothing if the threads cannot all be created, else 0. */
+int vp_parallel_all(int count, vpTaskFunc fn, void *arg);
 
 #endif /* VP_INTERNAL_H */

@@ -183,6 +183,55 @@ static void quality_pass(double opacity, double bar_nearest, double bar_bal,
     assert_true(worst_cost <= max_cost);
 }
 
+/* VP_NUM_THREADS splits the pass into bands of rows: the images and the
+ * work counts must not depend on it, in any mode. */
+static void test_threads_bit_identical(void **state)
+{
+    static const int tyaws[] = { 30, 130, 300 };
+    static const int threads[] = { 2, 3, 5 };
+    static const double angles[] = { 1.0, VP_STEREO_ANGLE_MAX };
+    vpContext *vpc;
+    int y, m, r, t, a;
+    (void)state;
+    NEED_BRAIN();
+    vpc = brain->vpc;
+    for (y = 0; y < 3; y++) {
+        assert_int_equal(tu_brain_set_model(brain, tyaws[y]), VP_OK);
+        for (a = 0; a < 2; a++)
+            for (m = 1; m < 3; m++)
+                for (r = 0; r < 2; r++) {
+                    int lc, rc, lc2, rc2;
+                    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+                    stereo(modes[m], reprojs[r], angles[a]);
+                    memcpy(L2, L, N);
+                    memcpy(R2, R, N);
+                    assert_int_equal(vpGeti(vpc, VP_STEREO_LEFT_COMPOSITES,
+                                            &lc), VP_OK);
+                    assert_int_equal(vpGeti(vpc, VP_STEREO_RIGHT_COMPOSITES,
+                                            &rc), VP_OK);
+                    for (t = 0; t < 3; t++) {
+                        assert_int_equal(vpSeti(vpc, VP_NUM_THREADS,
+                                                threads[t]), VP_OK);
+                        stereo(modes[m], reprojs[r], angles[a]);
+                        if (memcmp(L, L2, N) != 0 || memcmp(R, R2, N) != 0)
+                            fail_msg("yaw %d angle %g mode %d reproj %d: %d "
+                                     "threads differ from 1", tyaws[y],
+                                     angles[a], modes[m], reprojs[r],
+                                     threads[t]);
+                        assert_int_equal(vpGeti(vpc,
+                                                VP_STEREO_LEFT_COMPOSITES,
+                                                &lc2), VP_OK);
+                        assert_int_equal(vpGeti(vpc,
+                                                VP_STEREO_RIGHT_COMPOSITES,
+                                                &rc2), VP_OK);
+                        assert_int_equal(lc2, lc);
+                        assert_int_equal(rc2, rc);
+                    }
+                }
+    }
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+}
+
 static void test_quality_against_separate(void **state)
 {
     (void)state;
@@ -308,6 +357,7 @@ int main(void)
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_angle_zero_identical),
         cmocka_unit_test(test_exact_eyes_bit_identical),
+        cmocka_unit_test(test_threads_bit_identical),
         cmocka_unit_test(test_quality_against_separate),
         cmocka_unit_test(test_quality_translucent),
         cmocka_unit_test(test_reprojection_beats_copy),
