@@ -47,6 +47,7 @@ libvolpack_core_la_SOURCES = \
 	src/resample.c \
 	src/octree.c \
 	src/raw.c \
+	src/raycast.c \
 	src/threads.c \
 	src/unimpl.c
 libvolpack_core_la_LIBADD = $(LIBM)
@@ -81,13 +82,17 @@ noinst_LTLIBRARIES += examples/libvpexample.la
 examples_libvpexample_la_SOURCES = examples/phantom.c examples/phantom.h
 examples_libvpexample_la_LIBADD = $(LIBM)
 
-noinst_PROGRAMS += examples/bench_render examples/bench_stereo
+noinst_PROGRAMS += examples/bench_render examples/bench_stereo \
+	examples/bench_raycast
 examples_bench_render_SOURCES = examples/bench_render.c
 examples_bench_render_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
 examples_bench_render_LDFLAGS = -no-install
 examples_bench_stereo_SOURCES = examples/bench_stereo.c examples/bench_metrics.h
 examples_bench_stereo_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
 examples_bench_stereo_LDFLAGS = -no-install
+examples_bench_raycast_SOURCES = examples/bench_raycast.c examples/bench_metrics.h
+examples_bench_raycast_LDADD = libvolpack.la $(LIBM)
+examples_bench_raycast_LDFLAGS = -no-install
 
 if HAVE_OIIO
 noinst_LTLIBRARIES += examples/libvpimage.la
@@ -106,10 +111,12 @@ endif
 
 # "make bench": build and run the benchmarks (BENCH_ARGS are passed on).
 BENCH_ARGS =
-bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT)
+bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT) \
+	examples/bench_raycast$(EXEEXT)
 	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
 	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
-	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS)
+	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS) && \
+	./examples/bench_raycast$(EXEEXT) $(BENCH_ARGS)
 
 # "make demo": a stereo pair of the built-in phantom (and of brainsmall if
 # the shared data is there) in the build directory, with its time and V.
@@ -159,6 +166,7 @@ VP_UNIT_TESTS = \
 	test/test_render \
 	test/test_reference \
 	test/test_stereo \
+	test/test_raycast \
 	test/test_file \
 	test/test_brute \
 	test/test_utils \
@@ -197,6 +205,9 @@ test_test_reference_LDFLAGS = -no-install
 test_test_stereo_SOURCES = test/test_stereo.c
 test_test_stereo_LDADD = $(VP_TEST_LIBS)
 test_test_stereo_LDFLAGS = -no-install
+test_test_raycast_SOURCES = test/test_raycast.c
+test_test_raycast_LDADD = $(VP_TEST_LIBS)
+test_test_raycast_LDFLAGS = -no-install
 test_test_file_SOURCES = test/test_file.c
 test_test_file_LDADD = $(VP_TEST_LIBS)
 test_test_file_LDFLAGS = -no-install
@@ -222,6 +233,7 @@ test_test_corpus_SOURCES = test/test_corpus.c
 test_test_corpus_LDADD = $(VP_TEST_LIBS)
 test_test_corpus_LDFLAGS = -no-install
 endif
+EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
 	test/fuzz
 

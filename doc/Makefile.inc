@@ -49,6 +49,7 @@ dist_man3_MANS = \
 	doc/vpRamp.3 \
 	doc/vpRenderClassifiedVolume.3 \
 	doc/vpRenderRawVolume.3 \
+	doc/vpRenderRayCast.3 \
 	doc/vpRenderStereo.3 \
 	doc/vpResample.3 \
 	doc/vpResample2D.3 \

@@ -329,6 +329,31 @@ extern "C" {
 /* the largest VP_STEREO_ANGLE accepted, in degrees */
 #define VP_STEREO_ANGLE_MAX         20.0
 
+/* ray casting (vpRenderRayCast; vpRenderStereo with VP_RENDERER_RAYCAST):
+ * options (vpSeti/vpGeti unless noted) */
+#define VP_STEREO_RENDERER          1530  /* which renderer vpRenderStereo uses */
+#define VP_RAYCAST_METHOD           1531  /* how the second eye is made */
+#define VP_RAYCAST_STEP             1532  /* vpSetd/vpGetd: d_ray, voxels */
+#define VP_RAYCAST_LEFT_COMPOSITES  1533  /* vpGeti: samples into left image */
+#define VP_RAYCAST_RIGHT_COMPOSITES 1534  /* vpGeti: composites into right */
+#define VP_RAYCAST_RAYS             1535  /* vpGeti: cast rays that met the volume */
+#define VP_RAYCAST_TERMINATED_RAYS  1536  /* vpGeti: of those, stopped early */
+#define VP_RAYCAST_SAMPLES          1537  /* vpGeti: trilinear samples taken */
+#define VP_RAYCAST_SKIPPED_SEGMENTS 1538  /* vpGeti: segments onto opaque pixels */
+#define VP_RAYCAST_STEP_MIN         1539  /* vpGetd: smallest VP_RAYCAST_STEP */
+#define VP_RAYCAST_STEP_MAX         1540  /* vpGetd: largest VP_RAYCAST_STEP */
+/* values of VP_STEREO_RENDERER */
+#define VP_RENDERER_SHEAR_WARP      7030
+#define VP_RENDERER_RAYCAST         7031
+/* values of VP_RAYCAST_METHOD */
+#define VP_RAYCAST_POINT            7040  /* Adelson-Hansen point re-projection */
+#define VP_RAYCAST_SEGMENT          7041  /* He-Kaufman segment composition */
+#define VP_RAYCAST_LINEAR           7042  /* linearly-interpolated re-projection */
+/* the accepted range of VP_RAYCAST_STEP, in voxels */
+#define VP_RAYCAST_STEP_LOWEST      (1.0 / 256.0)
+#define VP_RAYCAST_STEP_HIGHEST     16.0
+/* end of ray casting */
+
 /*******************************************************************
  * Types.
  *******************************************************************/
@@ -468,6 +493,7 @@ vpResult vpRenderRawVolume ANSI_ARGS((vpContext *vpc));
 vpResult vpBruteForceRender ANSI_ARGS((vpContext *vpc));
 vpResult vpRenderStereo ANSI_ARGS((vpContext *vpc,
     unsigned char *left_image, unsigned char *right_image));
+vpResult vpRenderRayCast ANSI_ARGS((vpContext *vpc));
 
 /* file I/O */
 vpResult vpLoadRawVolume ANSI_ARGS((vpContext *vpc, int fd));

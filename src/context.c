@@ -150,6 +150,9 @@ vpContext *vpCreateContext(void)
     vpc->num_threads = 1;
     vpc->stereo_reprojection = VP_REPROJECT_NEAREST;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
+    vpc->stereo_renderer = VP_RENDERER_SHEAR_WARP;
+    vpc->raycast_method = VP_RAYCAST_SEGMENT;
+    vpc->raycast_step = 1.0;
     return vpc;
 }
 
@@ -306,6 +309,17 @@ vpResult vpSeti(vpContext *vpc, int option, int value)
             return vp_error(vpc, VPERROR_BAD_VALUE);
         vpc->stereo_reprojection = value;
         break;
+    case VP_STEREO_RENDERER:
+        if (value != VP_RENDERER_SHEAR_WARP && value != VP_RENDERER_RAYCAST)
+            return vp_error(vpc, VPERROR_BAD_VALUE);
+        vpc->stereo_renderer = value;
+        break;
+    case VP_RAYCAST_METHOD:
+        if (value != VP_RAYCAST_POINT && value != VP_RAYCAST_SEGMENT &&
+            value != VP_RAYCAST_LINEAR)
+            return vp_error(vpc, VPERROR_BAD_VALUE);
+        vpc->raycast_method = value;
+        break;
     case VP_NUM_THREADS:
         if (value < 1 || value > VP_MAX_THREADS)
             return vp_error(vpc, VPERROR_BAD_VALUE);
@@ -346,6 +360,12 @@ vpResult vpSetd(vpContext *vpc, int option, double value)
         if (!(value >= 0.0 && value <= VP_STEREO_ANGLE_MAX))
             return vp_error(vpc, VPERROR_BAD_VALUE);
         vpc->stereo_angle = value;
+        break;
+    case VP_RAYCAST_STEP:
+        if (!(value >= VP_RAYCAST_STEP_LOWEST &&
+              value <= VP_RAYCAST_STEP_HIGHEST))
+            return vp_error(vpc, VPERROR_BAD_VALUE);
+        vpc->raycast_step = value;
         break;
     default:
         return vp_error(vpc, VPERROR_BAD_OPTION);
@@ -538,6 +558,18 @@ vpResult vpGeti(vpContext *vpc, int option, int *iptr)
     case VP_STEREO_RIGHT_WARP_TIME:
         *iptr = clamp_int(vpc->stereo_right_warp_us);
         break;
+    case VP_STEREO_RENDERER: *iptr = vpc->stereo_renderer; break;
+    case VP_RAYCAST_METHOD: *iptr = vpc->raycast_method; break;
+    case VP_RAYCAST_LEFT_COMPOSITES:
+        *iptr = clamp_int(vpc->rc_left_composites);
+        break;
+    case VP_RAYCAST_RIGHT_COMPOSITES:
+        *iptr = clamp_int(vpc->rc_right_composites);
+        break;
+    case VP_RAYCAST_RAYS: *iptr = clamp_int(vpc->rc_rays); break;
+    case VP_RAYCAST_TERMINATED_RAYS: *iptr = clamp_int(vpc->rc_terminated); break;
+    case VP_RAYCAST_SAMPLES: *iptr = clamp_int(vpc->rc_samples); break;
+    case VP_RAYCAST_SKIPPED_SEGMENTS: *iptr = clamp_int(vpc->rc_skipped); break;
     default:
         return vp_error(vpc, VPERROR_BAD_OPTION);
     }
@@ -556,6 +588,9 @@ vpResult vpGetd(vpContext *vpc, int option, double *dptr)
     case VP_MAX_RAY_OPACITY: *dptr = vpc->max_opacity; break;
     case VP_STEREO_ANGLE: *dptr = vpc->stereo_angle; break;
     case VP_STEREO_MAX_ANGLE: *dptr = VP_STEREO_ANGLE_MAX; break;
+    case VP_RAYCAST_STEP: *dptr = vpc->raycast_step; break;
+    case VP_RAYCAST_STEP_MIN: *dptr = VP_RAYCAST_STEP_LOWEST; break;
+    case VP_RAYCAST_STEP_MAX: *dptr = VP_RAYCAST_STEP_HIGHEST; break;
     default:
         return vp_error(vpc, VPERROR_BAD_OPTION);
     }

@@ -153,6 +153,9 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     if (left_image == NULL || right_image == NULL ||
         left_image == right_image)
         return vp_error(vpc, VPERROR_BAD_IMAGE);
+    /* ray casting (raycast.c) */
+    if (vpc->stereo_renderer == VP_RENDERER_RAYCAST)
+        return vp_raycast_stereo(vpc, left_image, right_image);
     t0 = vp_now_us();
     vpc->stereo_left_composites = vpc->stereo_right_composites = 0;
     vpc->stereo_segment_composites = 0;

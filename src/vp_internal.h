@@ -182,6 +182,14 @@ struct _vp_context {
     size_t stereo_cap[VP_STEREO_NBUF];
     double stereo_corr_ratio[2];
 
+    /* ray casting (raycast.c): options and the last render's counters */
+    int stereo_renderer;        /* VP_RENDERER_* */
+    int raycast_method;         /* VP_RAYCAST_POINT.. */
+    double raycast_step;        /* d_ray in voxels */
+    long long rc_left_composites, rc_right_composites, rc_rays,
+        rc_terminated, rc_samples, rc_skipped;
+    /* end of ray casting */
+
     /* callbacks */
     vpIOFunc read_func, write_func;
     vpMmapFunc mmap_func;
@@ -367,6 +375,12 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
 void vp_clear_ibuf(vpIntImage *ib);
 void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
 int vp_pixel_bytes(int pixel_type);
+
+/* ---- raycast.c ---- */
+/* vpRenderStereo with VP_STEREO_RENDERER = VP_RENDERER_RAYCAST (the
+ * arguments are already checked). */
+vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
+                           unsigned char *right_image);
 
 /* ---- threads.c ---- */
 /* Part index of count of a task; parts must write disjoint data. */
