@@ -48,8 +48,8 @@ libvolpack_core_la_SOURCES = \
 	src/octree.c \
 	src/raw.c \
 	src/raycast.c \
-	src/threads.c \
-	src/unimpl.c
+	src/shadow.c \
+	src/threads.c
 libvolpack_core_la_LIBADD = $(LIBM)
 
 lib_LTLIBRARIES = libvolpack.la
@@ -58,7 +58,7 @@ libvolpack_la_SOURCES =
 libvolpack_la_LIBADD = libvolpack_core.la $(LIBM)
 # --no-undefined: every symbol resolved at link time;
 # --no-undefined-version: every name in the map must be defined (so each
-# public function of volpack.h exists, if only as a stub in unimpl.c).
+# public function of volpack.h exists).
 libvolpack_la_LDFLAGS = -version-info $(VP_LT_VERSION) -no-undefined \
 	-Wl,--no-undefined -Wl,--no-undefined-version \
 	-Wl,--version-script=$(srcdir)/src/libvolpack.map
@@ -167,6 +167,7 @@ VP_UNIT_TESTS = \
 	test/test_reference \
 	test/test_stereo \
 	test/test_raycast \
+	test/test_shadow \
 	test/test_file \
 	test/test_brute \
 	test/test_utils \
@@ -208,6 +209,9 @@ test_test_stereo_LDFLAGS = -no-install
 test_test_raycast_SOURCES = test/test_raycast.c
 test_test_raycast_LDADD = $(VP_TEST_LIBS)
 test_test_raycast_LDFLAGS = -no-install
+test_test_shadow_SOURCES = test/test_shadow.c
+test_test_shadow_LDADD = $(VP_TEST_LIBS)
+test_test_shadow_LDFLAGS = -no-install
 test_test_file_SOURCES = test/test_file.c
 test_test_file_LDADD = $(VP_TEST_LIBS)
 test_test_file_LDFLAGS = -no-install

@@ -354,9 +354,9 @@ vpResult vpBruteForceRender(vpContext *vpc)
 }
 
 /* ---------------------------------------------------------------------
- * vpGetImage: the intermediate image (or the shadow buffer, which this
- * version never has, so its size is 0 x 0), converted as the final warp
- * converts pixels: colour truncated and clamped, alpha = opacity * 255.
+ * vpGetImage: the intermediate image or the shadow buffer of the last
+ * render (0 x 0 before any), converted as the final warp converts
+ * pixels: colour truncated and clamped, alpha = opacity * 255.
  * ------------------------------------------------------------------- */
 
 vpResult vpGetImage(vpContext *vpc, void *image, int width, int height,
@@ -377,11 +377,21 @@ vpResult vpGetImage(vpContext *vpc, void *image, int width, int height,
         /* shadow buffers hold opacity only: ALPHA is the one format */
         if (pixel_type != VP_ALPHA)
             return vp_error(vpc, VPERROR_BAD_OPTION);
-        /* no shadow buffer exists: its size is 0 x 0 */
-        if (width != 0 || height != 0)
+        const int w = vpc->shadow_buf != NULL ? vpc->shadow_width : 0;
+        const int h = vpc->shadow_buf != NULL ? vpc->shadow_height : 0;
+        if (width != w || height != h || scan_bytes < width)
             return vp_error(vpc, VPERROR_BAD_SIZE);
-        if (scan_bytes < 0)
+        if (width == 0 || height == 0)
+            return VP_OK;
+        if (image == NULL)
             return vp_error(vpc, VPERROR_BAD_SIZE);
+        for (y = 0; y < height; y++) {
+            unsigned char *out = (unsigned char *)image +
+                                 (size_t)y * (size_t)scan_bytes;
+            const float *p = vpc->shadow_buf + (size_t)y * (size_t)width;
+            for (x = 0; x < width; x++)
+                out[x] = brute_byte((double)p[x] * 255.0);
+        }
         return VP_OK;
     }
 

@@ -117,6 +117,35 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
 #define KSTEREO 0
 #include "composite_body.h"
 
+/* shadowed lookup shading (a callback shader has no shadow term) */
+#define KNAME comp_g1s
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 0
+#define KSHADOW 1
+#include "composite_body.h"
+
+#define KNAME comp_gns
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 0
+#define KSHADOW 1
+#include "composite_body.h"
+
+#define KNAME comp_c1s
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 0
+#define KSHADOW 1
+#include "composite_body.h"
+
+#define KNAME comp_cns
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 0
+#define KSHADOW 1
+#include "composite_body.h"
+
 #undef PIXEL_OPAQUE
 #undef OPAQUE_RUN
 #undef SAMPLE_AND_COMPOSITE
@@ -128,6 +157,10 @@ static const vpKernel mono_kernels[3][2] = {
     { comp_g1, comp_c1 },
     { comp_gn, comp_cn },
     { comp_gp, comp_cp },
+};
+static const vpKernel shadow_kernels[2][2] = {
+    { comp_g1s, comp_c1s },
+    { comp_gns, comp_cns },
 };
 
 int vp_kernel_shading(const vpContext *vpc)
@@ -202,13 +235,37 @@ static int band_threads(const vpContext *vpc, const vpIntImage *ib)
     return n;
 }
 
+/* A shadowed pass: one thread, since every slice reads the buffer all
+ * the slices before it wrote. */
+static vpResult composite_shadowed(vpContext *vpc, const vpView *v,
+                                   const vpRLE *rle, vpIntImage *ib,
+                                   vpShadow *sh)
+{
+    vpKArgs ka;
+    vp_kargs_init(vpc, v, rle, ib, &ka);
+    ka.sh = sh;
+    ka.shadow_table = vpc->shadow_color_table;
+    shadow_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3](&ka);
+    vpc->stereo_left_composites = ka.composites;
+    vp_shadow_end(vpc, sh);
+    return VP_OK;
+}
+
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib)
 {
     const vpKernel kernel =
         mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3];
     const int n = band_threads(vpc, ib);
+    vpShadow sh;
+    vpResult r;
     int i;
+    if ((r = vp_shadow_begin(vpc, v, &sh)) != VP_OK) {
+        vp_shadow_end(vpc, &sh);
+        return r;
+    }
+    if (sh.on)
+        return composite_shadowed(vpc, v, rle, ib, &sh);
     if (n == 1) {
         vpKArgs ka;
         vp_kargs_init(vpc, v, rle, ib, &ka);

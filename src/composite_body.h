@@ -8,6 +8,8 @@
  *   KSTEREO 0: one intermediate image; 1: also re-project onto the
  *           stereo targets of ka->st, nearest; 2: linear (see
  *           vpStereoTargets in composite.c)
+ *   KSHADOW 0 or 1: voxels lit through the shadow buffer of ka->sh
+ *           (lookup shading, mono only)
  *
  * The body walks the run-length slices front to back.  Each intermediate
  * scanline of a slice mixes two voxel scanlines ("top" j-1 and "bottom"
@@ -74,6 +76,58 @@
 #undef LOAD
 #define LOAD(rec, a, c) LOADX(rec, a, c, opc, sdc)
 
+/* The same with the shadow light's term, scaled by the light f that the
+ * shadow buffer lets through at the voxel. */
+#undef LOADS
+#if KSHADE == 0
+#define LOADS(rec, a, c, f)                                                \
+    do {                                                                   \
+        uint16_t n_;                                                       \
+        const float *t_, *u_;                                              \
+        float w_;                                                          \
+        int ch_;                                                           \
+        memcpy(&n_, (rec) + coff, 2);                                      \
+        if (n_ > cmax) n_ = (uint16_t)cmax;                                \
+        t_ = ctab + (size_t)n_ * KCH;                                      \
+        u_ = stab + (size_t)n_ * KCH;                                      \
+        (a) = opc[(rec)[bpv1]];                                            \
+        w_ = (a) * sdc;                                                    \
+        for (ch_ = 0; ch_ < KCH; ch_++)                                    \
+            (c)[ch_] = (t_[ch_] + u_[ch_] * (f)) * w_;                     \
+    } while (0)
+#else
+#define LOADS(rec, a, c, f)                                                \
+    do {                                                                   \
+        uint16_t n_;                                                       \
+        const float *t_, *u_, *wt_;                                        \
+        float w_, s_[KCH];                                                 \
+        int m_, ch_;                                                       \
+        memcpy(&n_, (rec) + coff, 2);                                      \
+        if (n_ > cmax) n_ = (uint16_t)cmax;                                \
+        t_ = ctab + (size_t)n_ * nm * KCH;                                 \
+        u_ = stab + (size_t)n_ * nm * KCH;                                 \
+        wt_ = wtab + (size_t)((rec)[woff] > wmax ? wmax : (rec)[woff]) * nm; \
+        for (ch_ = 0; ch_ < KCH; ch_++) s_[ch_] = 0.0f;                    \
+        for (m_ = 0; m_ < nm; m_++)                                        \
+            for (ch_ = 0; ch_ < KCH; ch_++)                                \
+                s_[ch_] += (t_[m_ * KCH + ch_] +                           \
+                            u_[m_ * KCH + ch_] * (f)) * wt_[m_];           \
+        (a) = opc[(rec)[bpv1]];                                            \
+        w_ = (a) * sdc;                                                    \
+        for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
+    } while (0)
+#endif
+/* the top (j-1) and bottom (j) scanlines' voxel at position p */
+#undef LOAD_T
+#undef LOAD_B
+#if KSHADOW
+#define LOAD_T(rec, a, c) LOADS(rec, a, c, sft[p])
+#define LOAD_B(rec, a, c) LOADS(rec, a, c, sfb[p])
+#else
+#define LOAD_T(rec, a, c) LOAD(rec, a, c)
+#define LOAD_B(rec, a, c) LOAD(rec, a, c)
+#endif
+
 static void KNAME(vpKArgs *ka)
 {
     const vpView *v = ka->v;
@@ -89,6 +143,9 @@ static void KNAME(vpKArgs *ka)
 #endif
 #if KSHADE != 2
     const float *ctab = ka->color_table;
+#endif
+#if KSHADOW
+    const float *stab = ka->shadow_table;
 #endif
     const float *opc = ka->opc;
     const float minop = ka->min_opacity;
@@ -128,6 +185,9 @@ static void KNAME(vpKArgs *ka)
 #if KSTEREO
         vp_stereo_slice(ka, st, k, slu, slv, su);
 #endif
+#if KSHADOW
+        vp_shadow_slice(ka, ka->sh, kk);
+#endif
 
         if (ka->band == 0 && ka->vpc->status_func != NULL)
             vp_status(ka->vpc, (double)kk / kcount);
@@ -143,6 +203,11 @@ static void KNAME(vpKArgs *ka)
             /* the records behind the four voxels (stereo re-sampling) */
             const unsigned char *prt = NULL, *prb = NULL;
             const unsigned char *crt = NULL, *crb = NULL;
+#if KSHADOW
+            /* the light at the voxels of scanlines j-1 and j */
+            const float *sft = ka->sh->sf + (size_t)(j > 0 ? j - 1 : 0) * icount;
+            const float *sfb = ka->sh->sf + (size_t)(j < jcount ? j : 0) * icount;
+#endif
             /* threads own interleaved bands of intermediate rows, so that
              * every pixel is composited by one thread in slice order */
             if (ka->band_count > 1 &&
@@ -215,9 +280,9 @@ static void KNAME(vpKArgs *ka)
                             while (bl == 0) { bnz ^= 1; bl = *br++; }
                             prt = tnz ? td : NULL;
                             prb = bnz ? bd : NULL;
-                            if (tnz) { LOAD(td, pta, ptc); td += bpv; }
+                            if (tnz) { LOAD_T(td, pta, ptc); td += bpv; }
                             else { pta = 0; for (ch = 0; ch < KCH; ch++) ptc[ch] = 0; }
-                            if (bnz) { LOAD(bd, pba, pbc); bd += bpv; }
+                            if (bnz) { LOAD_B(bd, pba, pbc); bd += bpv; }
                             else { pba = 0; for (ch = 0; ch < KCH; ch++) pbc[ch] = 0; }
                             tl--; bl--; p++;
                             have_prev = 1;
@@ -227,9 +292,9 @@ static void KNAME(vpKArgs *ka)
                     }
                     crt = tnz ? td : NULL;
                     crb = bnz ? bd : NULL;
-                    if (tnz) { LOAD(td, cta, ctc); td += bpv; }
+                    if (tnz) { LOAD_T(td, cta, ctc); td += bpv; }
                     else { for (ch = 0; ch < KCH; ch++) ctc[ch] = 0; }
-                    if (bnz) { LOAD(bd, cba, cbc); bd += bpv; }
+                    if (bnz) { LOAD_B(bd, cba, cbc); bd += bpv; }
                     else { for (ch = 0; ch < KCH; ch++) cbc[ch] = 0; }
                     SAMPLE_AND_COMPOSITE(p);
                     pta = cta; pba = cba;
@@ -257,3 +322,4 @@ static void KNAME(vpKArgs *ka)
 #undef KCH
 #undef KSHADE
 #undef KSTEREO
+#undef KSHADOW

@@ -168,6 +168,7 @@ void vpDestroyContext(vpContext *vpc)
     vp_ibuf_free(vpc, &vpc->ibuf);
     vp_ibuf_free(vpc, &vpc->ibuf_right);
     vp_ibuf_free(vpc, &vpc->ibuf_middle);
+    vp_free(vpc, vpc->shadow_buf);
     for (i = 0; i < VP_STEREO_NBUF; i++)
         vp_free(vpc, vpc->stereo_buf[i]);
     free(vpc);
@@ -532,9 +533,21 @@ vpResult vpGeti(vpContext *vpc, int option, int *iptr)
     case VP_SHADOW_WIDTH_HINT: *iptr = vpc->shadow_width_hint; break;
     case VP_SHADOW_HEIGHT_HINT: *iptr = vpc->shadow_height_hint; break;
     case VP_SHADOW_WIDTH:
-    case VP_SHADOW_HEIGHT:
-        *iptr = 0;              /* shadow buffers are not implemented yet */
+    case VP_SHADOW_HEIGHT: {
+        /* as VolPack: factor the view (and the light's) now */
+        vpShadowView sv;
+        vpResult r = vp_update_view(vpc);
+        if (r != VP_OK)
+            return r;
+        if (!vpc->enable_shadows) {
+            *iptr = 0;
+            break;
+        }
+        if ((r = vp_shadow_view(vpc, &vpc->view, &sv)) != VP_OK)
+            return r == VPERROR_BAD_SHADOW ? r : vp_error(vpc, r);
+        *iptr = option == VP_SHADOW_WIDTH ? sv.width : sv.height;
         break;
+    }
     case VP_SHADOW_COLOR_SIZE: *iptr = vpc->shadow_color_table_size; break;
     case VP_SHADOW_BIAS: *iptr = vpc->shadow_bias; break;
     case VP_PIXEL_TYPE: *iptr = vpc->pixel_type; break;

@@ -1,7 +1,7 @@
 /*
  * file.c: VolPack 1.0's file formats (facts 3.1, 3.2, 3.4): raw volumes
  * (.rv), classified volumes (.cv) and context dumps (.vpc).  Min-max
- * octree files (.oct) are not here: there is no octree yet (unimpl.c).
+ * octree files (.oct) are in octree.c.
  *
  * Files are written in the writer's byte order; a reader that finds the
  * magic number byte-swapped swaps everything as VolPack does.  All I/O

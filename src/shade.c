@@ -61,6 +61,30 @@ vpResult vpSetLookupShader(vpContext *vpc, int color_channels,
     return VP_OK;
 }
 
+/* The lookup shader plus the shadow light's table (same shape as the
+ * colour table: the shadow light's diffuse and specular terms, scaled at
+ * each voxel by how much light the shadow buffer lets through). */
+vpResult vpSetShadowLookupShader(vpContext *vpc, int color_channels,
+    int num_materials, int color_field, float *color_table,
+    int color_table_size, int weight_field, float *weight_table,
+    int weight_table_size, float *shadow_table, int shadow_table_size)
+{
+    vpResult r;
+    if (vpc == NULL)
+        return VPERROR_BAD_VALUE;
+    if (shadow_table == NULL || shadow_table_size != color_table_size)
+        return vp_error(vpc, shadow_table == NULL ? VPERROR_BAD_VALUE
+                                                  : VPERROR_BAD_SIZE);
+    r = vpSetLookupShader(vpc, color_channels, num_materials, color_field,
+                          color_table, color_table_size, weight_field,
+                          weight_table, weight_table_size);
+    if (r != VP_OK)
+        return r;
+    vpc->shadow_color_table = shadow_table;
+    vpc->shadow_color_table_size = shadow_table_size;
+    return VP_OK;
+}
+
 /* ---------------------------------------------------------------------
  * Materials.
  * ------------------------------------------------------------------- */
@@ -353,7 +377,7 @@ static void shade_code(const shade_job *j, int code, const double *n,
 }
 
 /* chkShadow of facts 1: on success *use_shadow says whether to split. */
-static vpResult check_shadow(vpContext *vpc, int *use_shadow)
+vpResult vp_check_shadow(vpContext *vpc, int *use_shadow)
 {
     int l;
 
@@ -391,7 +415,7 @@ vpResult vpShadeTable(vpContext *vpc)
         return VP_OK;           /* a callback shader has no table */
     if ((r = vp_check_shader(vpc)) != VP_OK)
         return r;
-    if ((r = check_shadow(vpc, &use_shadow)) != VP_OK)
+    if ((r = vp_check_shadow(vpc, &use_shadow)) != VP_OK)
         return r;
     /* VolPack returns this one without recording it (facts 5.2 item 4) */
     if (vp_matrix_invert(inv, (const double (*)[4])

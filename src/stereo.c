@@ -166,7 +166,9 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     eye_view(vpc, +0.5 * vpc->stereo_angle, vml);
     eye_view(vpc, -0.5 * vpc->stereo_angle, vmr);
 
-    if (vpc->stereo_mode == VP_STEREO_SEPARATE) {
+    /* Shadows: a voxel's shadow does not depend on the eye, but the
+     * re-projecting kernels have no shadow buffer: two exact renders. */
+    if (vpc->stereo_mode == VP_STEREO_SEPARATE || vpc->enable_shadows) {
         r = render_separate(vpc, vml, vmr, left_image, right_image);
         vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
         return r;

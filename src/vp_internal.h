@@ -151,6 +151,10 @@ struct _vp_context {
         shadow_height_hint, shadow_bias;
     float *shadow_color_table;
     int shadow_color_table_size;
+    /* the shadow buffer of the last shadowed render (shadow.c) */
+    float *shadow_buf;
+    size_t shadow_cap;
+    int shadow_width, shadow_height;
 
     /* resampling filter of vpSetFilter (application-owned weights) */
     float *filter_weights;
@@ -283,6 +287,33 @@ void vp_view_shift(vpView *v, double du, double dv);
 /* Factor the context's own view into vpc->view if it is stale. */
 vpResult vp_update_view(vpContext *vpc);
 
+/* ---- shadow.c ---- */
+/* The shadow light's shear of the rendered view's slices. */
+typedef struct {
+    double shear_i, shear_j, trans_i, trans_j;
+    int width, height;          /* of the shadow buffer */
+    float opac_correct[256];    /* along the light's path */
+} vpShadowView;
+typedef struct {
+    int on;
+    vpShadowView view;
+    int icount, jcount, bias;
+    float *buf;                 /* width x height opacities (vpc's) */
+    float *sf;                  /* light let through, each voxel of the
+                                   slice being composited */
+    float *dense;               /* opacities of the slice being added */
+} vpShadow;
+/* chkShadow: errors (recorded), or *use_shadow = 0 when shadows are off
+ * (or were just turned off for a disabled light) */
+vpResult vp_check_shadow(vpContext *vpc, int *use_shadow);
+/* The light's view of v: VPERROR_BAD_SHADOW when the light does not meet
+ * the slices in compositing order; nothing recorded. */
+vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
+                        vpShadowView *sv);
+/* Set up for one render of v (sh->on says whether it is shadowed). */
+vpResult vp_shadow_begin(vpContext *vpc, const vpView *v, vpShadow *sh);
+void vp_shadow_end(vpContext *vpc, vpShadow *sh);
+
 /* ---- composite.c: arguments of one compositing pass ---- */
 typedef struct vpStereoTargets vpStereoTargets;   /* stereo.c */
 typedef struct {
@@ -302,6 +333,8 @@ typedef struct {
     double dc_step, dc_scale;
     long long composites;       /* samples composited into ib */
     vpStereoTargets *st;        /* re-projection targets, or NULL */
+    vpShadow *sh;               /* shadows, or NULL */
+    const float *shadow_table;
     /* this thread's share: intermediate rows r with
      * (r / VP_BAND_ROWS) % band_count == band (1 band: all rows, and
      * this pass reports progress) */
@@ -309,6 +342,9 @@ typedef struct {
 } vpKArgs;
 #define VP_BAND_ROWS 4
 int vp_kernel_shading(const vpContext *vpc);
+/* Before compositing slice kk (compositing order): the buffer takes
+ * slice kk - bias, and sh->sf gets slice kk's light. */
+void vp_shadow_slice(const vpKArgs *ka, vpShadow *sh, int kk);
 
 /* Stereo re-projection targets: eyes that receive the rendered view's
  * samples shifted by a per-slice offset instead of being rendered. */

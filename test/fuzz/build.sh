@@ -19,8 +19,7 @@ if [ -z "${CC:-}" ]; then
     if command -v clang-14 >/dev/null 2>&1; then CC=clang-14; else CC=clang; fi
 fi
 mkdir -p "$out"
-# the library sources; a stub in unimpl.c that another file now defines
-# is dropped at link time (only while those files are being written)
+# the library sources
 srcs=$(ls "$top"/src/*.c)
 flags="-g -O1 -std=gnu11 -ffp-contract=off -fno-omit-frame-pointer \
  -I$top/include -I$top/src"
@@ -29,16 +28,7 @@ san="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined"
 link() {
     # $1 output, rest: sources and flags
     o=$1; shift
-    if ! $CC $flags "$@" $srcs -lm -o "$o" 2>"$out/link.log"; then
-        if grep -q 'multiple definition' "$out/link.log"; then
-            echo "build.sh: duplicate stubs in src/unimpl.c; linking the first definition" >&2
-            $CC $flags "$@" $(echo "$srcs" | grep -v unimpl.c) \
-                "$top/src/unimpl.c" -lm -Wl,--allow-multiple-definition -o "$o"
-        else
-            cat "$out/link.log" >&2
-            exit 1
-        fi
-    fi
+    $CC $flags "$@" $srcs -lm -lpthread -o "$o"
 }
 
 targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_render"
