@@ -16,6 +16,13 @@
 #include <string.h>
 #include "vp_internal.h"
 
+/* the share of the non-transparent voxels in front of the slice at which
+ * nearest re-projection is exact (measured on brainsmall, 1 degree, the
+ * reference yaws: 0.1 gives the best worst case, 35.5 dB nearest and
+ * 37.8 dB middle-eye at opacity 1.0, against 34.7 and 34.3 at the front
+ * slice; 0.05 to 0.2 are within 0.3 dB of it) */
+#define VP_ALIGN_SHARE 0.1
+
 static void eye_view(const vpContext *vpc, double degrees, vpMatrix4 vm)
 {
     vpMatrix4 ry, view;
@@ -71,15 +78,38 @@ static int same_axis(const vpContext *vpc, const vpMatrix4 vm,
 
 /* Nearest re-projection misplaces a sample by the offset's rounding
  * error, which changes linearly over the slices.  Shift the target eye's
- * grid so that the error is zero at the front slice: with early ray
- * termination the front slices carry most of what is seen, and both eyes
- * of the middle-eye mode then get errors of the same size. */
-static void align_target(const vpView *r, vpView *t)
+ * grid so that the error is zero at slice k (compositing order) and so
+ * smallest around it; both eyes of the middle-eye mode then get errors of
+ * the same size. */
+static void align_target(const vpView *r, vpView *t, int kk)
 {
-    const int k = r->k_ascending ? 0 : r->kcount - 1;
+    const int k = r->k_ascending ? kk : r->kcount - 1 - kk;
     const double ou = t->trans_i - r->trans_i + k * (t->shear_i - r->shear_i);
     const double ov = t->trans_j - r->trans_j + k * (t->shear_j - r->shear_j);
     vp_view_shift(t, floor(ou + 0.5) - ou, floor(ov + 0.5) - ov);
+}
+
+/* Where the visible surfaces are: with early ray termination most of an
+ * image comes from the first material a ray meets, so the slice (in
+ * compositing order) by which the given share of the non-transparent
+ * voxels has been passed.  The counts come from the run-length index at
+ * one lookup per slice. */
+static int surface_slice(const vpView *v, const vpRLE *rle, double share)
+{
+    const size_t J = (size_t)v->jcount;
+    const size_t total = rle->scan_data[(size_t)v->kcount * J] -
+                         rle->scan_data[0];
+    size_t seen = 0;
+    int kk;
+    if (total == 0)
+        return 0;
+    for (kk = 0; kk < v->kcount; kk++) {
+        const size_t k = (size_t)(v->k_ascending ? kk : v->kcount - 1 - kk);
+        seen += rle->scan_data[(k + 1) * J] - rle->scan_data[k * J];
+        if ((double)seen >= share * (double)total)
+            return kk;
+    }
+    return v->kcount - 1;
 }
 
 /* Scratch buffer n of the context, grown to at least bytes, or NULL.
@@ -213,7 +243,8 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
     if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
-            align_target(&vrend, &st.t[e].v);
+            align_target(&vrend, &st.t[e].v,
+                         surface_slice(&vrend, rle, VP_ALIGN_SHARE));
 
     /* intermediate images and segment state */
     if ((r = vp_ibuf_reserve(vpc, rib, vrend.int_width, vrend.int_height,
