@@ -84,6 +84,10 @@ examples_libvpexample_la_LIBADD = $(LIBM)
 
 noinst_PROGRAMS += examples/bench_render examples/bench_stereo \
 	examples/bench_raycast
+noinst_PROGRAMS += examples/bench_scale
+examples_bench_scale_SOURCES = examples/bench_scale.c
+examples_bench_scale_LDADD = libvolpack.la $(LIBM)
+examples_bench_scale_LDFLAGS = -no-install
 examples_bench_render_SOURCES = examples/bench_render.c
 examples_bench_render_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
 examples_bench_render_LDFLAGS = -no-install
@@ -111,12 +115,15 @@ endif
 
 # "make bench": build and run the benchmarks (BENCH_ARGS are passed on).
 BENCH_ARGS =
+# bench_scale takes -quick (a smoke run) and writes bench_scale.csv/.svg
+BENCH_SCALE_ARGS =
 bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT) \
-	examples/bench_raycast$(EXEEXT)
+	examples/bench_raycast$(EXEEXT) examples/bench_scale$(EXEEXT)
 	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
 	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS) && \
-	./examples/bench_raycast$(EXEEXT) $(BENCH_ARGS)
+	./examples/bench_raycast$(EXEEXT) $(BENCH_ARGS) && \
+	./examples/bench_scale$(EXEEXT) $(BENCH_SCALE_ARGS)
 
 # "make demo": a stereo pair of the built-in phantom (and of brainsmall if
 # the shared data is there) in the build directory, with its time and V.
@@ -133,6 +140,7 @@ demo:
 	@echo "The demo needs OpenImageIO: install libopenimageio-dev and re-run configure." >&2; exit 1
 endif
 
+CLEANFILES += bench_scale.csv bench_scale.svg
 CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
 	vpdemo_sbs.png vpdemo_anaglyph.png vpdemo-brain_left.png \
 	vpdemo-brain_right.png vpdemo-brain_sbs.png vpdemo-brain_anaglyph.png
@@ -175,7 +183,8 @@ VP_UNIT_TESTS = \
 	test/test_misuse \
 	test/test_extremes \
 	test/test_soak \
-	test/test_corpus
+	test/test_corpus \
+	test/test_scale
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh
 
@@ -236,6 +245,9 @@ test_test_soak_LDFLAGS = -no-install
 test_test_corpus_SOURCES = test/test_corpus.c
 test_test_corpus_LDADD = $(VP_TEST_LIBS)
 test_test_corpus_LDFLAGS = -no-install
+test_test_scale_SOURCES = test/test_scale.c
+test_test_scale_LDADD = $(VP_TEST_LIBS) -lpthread
+test_test_scale_LDFLAGS = -no-install
 endif
 EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \

@@ -26,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "volpack.h"
 #include "phantom.h"
@@ -185,6 +186,23 @@ static int parse_args(int argc, char **argv, Options *o)
     return 0;
 }
 
+/* A progress bar for the long steps (VP_STATUS_FUNC), on a terminal only
+ * so that logs and pipes stay clean; the client data names the step. */
+static void progress_bar(double fraction, void *client)
+{
+    const char *step = client != NULL ? client : "";
+    int width = 40, done = (int)(fraction * width + 0.5);
+
+    if (done < 0) done = 0;
+    if (done > width) done = width;
+    fprintf(stderr, "\r%-9s [%.*s%*s] %3d%%", step, done,
+            "########################################", width - done, "",
+            (int)(fraction * 100.0 + 0.5));
+    if (fraction >= 1.0)
+        fputs("\r\033[K", stderr);    /* done: clear the line */
+    fflush(stderr);
+}
+
 /* Reports a failed VolPack call; returns 1 if it failed. */
 static int failed(vpResult r, const char *what)
 {
@@ -230,6 +248,9 @@ static int scene_setup(Scene *s, const Options *o)
     CHECK(vpSetRawVoxels(vpc, s->voxels, (int)(count * sizeof(Voxel)),
                          (int)sizeof(Voxel), (int)sizeof(Voxel) * s->xlen,
                          (int)sizeof(Voxel) * s->xlen * s->ylen));
+    if (isatty(STDERR_FILENO))
+        CHECK(vpSetCallback(vpc, VP_STATUS_FUNC, (void *)progress_bar));
+    CHECK(vpSetClientData(vpc, (void *)"normals"));
     t0 = now_ms();
     CHECK(vpVolumeNormals(vpc, s->scalars, (int)count, DENSITY_FIELD,
                           GRADIENT_FIELD, NORMAL_FIELD));
@@ -245,9 +266,11 @@ static int scene_setup(Scene *s, const Options *o)
     CHECK(vpSetClassifierTable(vpc, 1, GRADIENT_FIELD, s->gradient_ramp,
                                (int)sizeof(s->gradient_ramp)));
     CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * o->opacity));
+    CHECK(vpSetClientData(vpc, (void *)"classify"));
     t0 = now_ms();
     CHECK(vpClassifyVolume(vpc));
     printf("classify: %.1f ms\n", now_ms() - t0);
+    CHECK(vpSetClientData(vpc, (void *)"render"));
 
     /* shading: one material, light 0, depth cueing; the light is set
      * while MODEL is still the identity */

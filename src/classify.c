@@ -8,6 +8,8 @@
  * replaces the old one when complete: a failure leaves the context as it
  * was.
  */
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -200,7 +202,10 @@ static vpClassified *build_begin(vpContext *vpc, const Plan *pl)
         z->data = vp_alloc(vpc, cv->data_cap * (size_t)cv->rle_bpv,
                            "RLE data");
     }
-    if (z->runs == NULL || z->data == NULL) {
+    if (z->runs != NULL && z->data != NULL) {
+        vp_advise_large(z->runs, cv->runs_cap);
+        vp_advise_large(z->data, cv->data_cap * (size_t)cv->rle_bpv);
+    } else {
         vp_free(vpc, z->runs);
         vp_free(vpc, z->data);
         /* (the worst case does not even fit size_t on 32-bit systems) */
@@ -287,6 +292,26 @@ static FORCE_INLINE size_t encode_scanline(const Plan *pl,
     return (size_t)(d - data) / bpv;
 }
 
+/* The common classifiers (one or two one-byte parameters, 4-byte
+ * records) get their own loops; the rest share the general one. */
+static size_t encode_any(const Plan *pl, const unsigned char *vox,
+                         ptrdiff_t xstride, int xlen, unsigned char **runs,
+                         unsigned char *data)
+{
+    switch (pl->bytes1 ? pl->nparams : 0) {
+    case 1:
+        return pl->rec4 ?
+            encode_scanline(pl, vox, xstride, xlen, runs, data, 1, 1, 1) :
+            encode_scanline(pl, vox, xstride, xlen, runs, data, 1, 1, 0);
+    case 2:
+        return pl->rec4 ?
+            encode_scanline(pl, vox, xstride, xlen, runs, data, 2, 1, 1) :
+            encode_scanline(pl, vox, xstride, xlen, runs, data, 2, 1, 0);
+    default:
+        return encode_scanline(pl, vox, xstride, xlen, runs, data, 0, 0, 0);
+    }
+}
+
 /* Classifies and encodes the next scanline (xlen voxels, xstride bytes
  * apart).  VPERROR_NO_MEMORY leaves cv as it was. */
 static vpResult build_scanline(vpContext *vpc, vpClassified *cv,
@@ -314,23 +339,7 @@ static vpResult build_scanline(vpContext *vpc, vpClassified *cv,
     z->scan_data[s] = z->num_voxels;
     runs = z->runs + z->num_runs;
     data = z->data + z->num_voxels * bpv;
-    /* The common classifiers (one or two one-byte parameters, 4-byte
-     * records) get their own loops; the rest share the general one. */
-    switch (pl->bytes1 ? pl->nparams : 0) {
-    case 1:
-        kept = pl->rec4 ?
-            encode_scanline(pl, vox, xstride, xlen, &runs, data, 1, 1, 1) :
-            encode_scanline(pl, vox, xstride, xlen, &runs, data, 1, 1, 0);
-        break;
-    case 2:
-        kept = pl->rec4 ?
-            encode_scanline(pl, vox, xstride, xlen, &runs, data, 2, 1, 1) :
-            encode_scanline(pl, vox, xstride, xlen, &runs, data, 2, 1, 0);
-        break;
-    default:
-        kept = encode_scanline(pl, vox, xstride, xlen, &runs, data, 0, 0, 0);
-        break;
-    }
+    kept = encode_any(pl, vox, xstride, xlen, &runs, data);
     z->num_runs = (size_t)(runs - z->runs);
     z->num_voxels += kept;
     cv->next_scanline++;
@@ -376,106 +385,348 @@ static void install(vpContext *vpc, vpClassified *cv)
     vpc->cv = cv;
 }
 
+/* ---------------------------------------------------------------------
+ * Whole volumes (vpClassifyVolume, vpClassifyScalars): the scanlines, in
+ * the Z copy's order s = z*ylen + y, are cut into chunks.  On one thread
+ * the chunks are encoded one after the other at the end of the copy.  On
+ * several, each thread takes the next chunk, encodes it into its own
+ * staging buffer and, when all earlier chunks are in, appends it to the
+ * copy.  Every scanline is encoded by the same code from the same voxels
+ * whoever does it and the chunks are appended in order, so the copy is
+ * identical byte for byte for any thread count.  Staging, rather than
+ * encoding in place into per-chunk room, keeps the pages written to about
+ * the size of the copy: on a virtual machine a page fault costs as much
+ * as classifying a few thousand voxels.
+ * ------------------------------------------------------------------- */
+
+/* At least MIN_CHUNKS chunks, for balance between threads and progress
+ * in whole percents, unless that makes them smaller than MIN_CHUNK_VOXELS
+ * (a hand-over between threads costs microseconds); a chunk is at most
+ * one slice, so progress comes at least per slice and staging is small. */
+#define MIN_CHUNKS 256
+#define MIN_CHUNK_VOXELS 16384
+
+typedef struct {
+    vpClassified *cv;
+    Plan pl;
+    /* the voxels: the raw array, or scalars through the normals kernel */
+    const unsigned char *raw;
+    ptrdiff_t xstride, ystride, zstride;
+    const unsigned char *scalars;
+    const vpNormalsPlan *np;
+    int raw_bpv;
+    unsigned char *scratch;     /* per part: one raw scanline */
+    size_t scratch_bytes;
+    size_t scans, chunk, nchunks;
+    /* threads: per part, a chunk's worst case of run bytes then records */
+    unsigned char *stage;
+    size_t stage_runs, stage_bytes;
+    atomic_size_t next;         /* next unclaimed chunk */
+    size_t committed;           /* chunks appended; under lock */
+    pthread_mutex_t lock;
+    pthread_cond_t turn;
+    vpProgress pg;
+} Job;
+
+/* The raw voxels of scanline s: in the array, or computed from the
+ * scalars into the part's scratch scanline. */
+static const unsigned char *job_scanline(const Job *jb, size_t s, int part,
+                                         ptrdiff_t *xstride)
+{
+    const vpClassified *cv = jb->cv;
+    size_t y = s % (size_t)cv->ylen, z = s / (size_t)cv->ylen;
+    size_t xlen = (size_t)cv->xlen, slice = xlen * (size_t)cv->ylen;
+    const unsigned char *sd;
+    unsigned char *out;
+
+    if (jb->scalars == NULL) {
+        *xstride = jb->xstride;
+        return jb->raw + (ptrdiff_t)z * jb->zstride +
+               (ptrdiff_t)y * jb->ystride;
+    }
+    sd = jb->scalars + z * slice + y * xlen;
+    out = jb->scratch + (size_t)part * jb->scratch_bytes;
+    vp_normals_scanline(jb->np, sd, y > 0 ? sd - xlen : NULL,
+                        y + 1 < (size_t)cv->ylen ? sd + xlen : NULL,
+                        z > 0 ? sd - slice : NULL,
+                        z + 1 < (size_t)cv->zlen ? sd + slice : NULL,
+                        cv->xlen, out, jb->raw_bpv);
+    *xstride = jb->raw_bpv;
+    return out;
+}
+
+static size_t chunk_end(const Job *jb, size_t c)
+{
+    size_t e = (c + 1) * jb->chunk;
+    return e < jb->scans ? e : jb->scans;
+}
+
+/* Encodes chunk c into runs and records at data; the Z copy's scanline
+ * offsets are written relative to them.  Returns the records, and the run
+ * bytes in *nruns. */
+static size_t encode_chunk(const Job *jb, size_t c, unsigned char *runs,
+                           unsigned char *data, int part, size_t *nruns)
+{
+    vpRLE *z = jb->cv->axis[VP_Z_AXIS];
+    const size_t bpv = (size_t)jb->pl.rle_bpv;
+    unsigned char *r = runs;
+    size_t kept = 0;
+
+    for (size_t s = c * jb->chunk, e = chunk_end(jb, c); s < e; s++) {
+        ptrdiff_t xstride;
+        const unsigned char *vox = job_scanline(jb, s, part, &xstride);
+        z->scan_run[s] = (size_t)(r - runs);
+        z->scan_data[s] = kept;
+        kept += encode_any(&jb->pl, vox, xstride, jb->cv->xlen, &r,
+                           data + kept * bpv);
+    }
+    *nruns = (size_t)(r - runs);
+    return kept;
+}
+
+/* Makes chunk c's offsets absolute and counts it into the copy. */
+static void commit_chunk(Job *jb, size_t c, size_t nruns, size_t kept)
+{
+    vpRLE *z = jb->cv->axis[VP_Z_AXIS];
+
+    for (size_t s = c * jb->chunk, e = chunk_end(jb, c); s < e; s++) {
+        z->scan_run[s] += z->num_runs;
+        z->scan_data[s] += z->num_voxels;
+    }
+    z->num_runs += nruns;
+    z->num_voxels += kept;
+}
+
+/* Part 0, which runs on the application's thread, reports the chunks
+ * appended so far: the callback must not run on a worker, and must not
+ * hold up the others (the lock is held on entry and on return). */
+static void report_committed(Job *jb)
+{
+    size_t c = jb->committed;
+
+    if (c == 0)
+        return;
+    pthread_mutex_unlock(&jb->lock);
+    vp_progress_update(&jb->pg, chunk_end(jb, c - 1));
+    pthread_mutex_lock(&jb->lock);
+}
+
+static void job_worker(void *arg, int part, int count)
+{
+    Job *jb = arg;
+    vpRLE *z = jb->cv->axis[VP_Z_AXIS];
+    const size_t bpv = (size_t)jb->pl.rle_bpv;
+    unsigned char *runs = jb->stage + (size_t)part * jb->stage_bytes;
+    unsigned char *data = runs + jb->stage_runs;
+    size_t c;
+
+    (void)count;
+    while ((c = atomic_fetch_add(&jb->next, 1)) < jb->nchunks) {
+        size_t nruns, kept = encode_chunk(jb, c, runs, data, part, &nruns);
+        /* Chunks are claimed in order and the holder of the oldest one
+         * never waits, so this always ends.  The copy has the worst-case
+         * room (job_run), so appending never reallocates. */
+        pthread_mutex_lock(&jb->lock);
+        while (jb->committed != c) {
+            pthread_cond_wait(&jb->turn, &jb->lock);
+            if (part == 0)
+                report_committed(jb);
+        }
+        pthread_mutex_unlock(&jb->lock);
+        memcpy(z->runs + z->num_runs, runs, nruns);
+        if (kept != 0)
+            memcpy(z->data + z->num_voxels * bpv, data, kept * bpv);
+        commit_chunk(jb, c, nruns, kept);
+        pthread_mutex_lock(&jb->lock);
+        jb->committed = c + 1;
+        pthread_cond_broadcast(&jb->turn);
+        if (part == 0)
+            report_committed(jb);
+        pthread_mutex_unlock(&jb->lock);
+    }
+    /* no chunk left to take: part 0 follows the others to the end */
+    if (part == 0) {
+        pthread_mutex_lock(&jb->lock);
+        while (jb->committed < jb->nchunks) {
+            pthread_cond_wait(&jb->turn, &jb->lock);
+            report_committed(jb);
+        }
+        pthread_mutex_unlock(&jb->lock);
+    }
+}
+
+/* One thread: each chunk goes straight to the end of the copy, growing it
+ * if the worst case could not be reserved. */
+static vpResult job_sequential(vpContext *vpc, Job *jb)
+{
+    vpClassified *cv = jb->cv;
+    vpRLE *z = cv->axis[VP_Z_AXIS];
+    const size_t xlen = (size_t)cv->xlen, bpv = (size_t)jb->pl.rle_bpv;
+
+    for (size_t c = 0; c < jb->nchunks; c++) {
+        size_t n = chunk_end(jb, c) - c * jb->chunk, nruns, kept;
+        if (!reserve(vpc, &z->runs, &cv->runs_cap,
+                     vp_size_add(z->num_runs, vp_size_mul(n, xlen + 2)), 1,
+                     "RLE runs") ||
+            !reserve(vpc, &z->data, &cv->data_cap,
+                     vp_size_add(z->num_voxels, vp_size_mul(n, xlen)), bpv,
+                     "RLE data"))
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        kept = encode_chunk(jb, c, z->runs + z->num_runs,
+                            z->data + z->num_voxels * bpv, 0, &nruns);
+        commit_chunk(jb, c, nruns, kept);
+        vp_progress_update(&jb->pg, chunk_end(jb, c));
+    }
+    return VP_OK;
+}
+
+static void job_parallel(Job *jb, int parts)
+{
+    atomic_init(&jb->next, 0);
+    jb->committed = 0;
+    vp_parallel(parts, job_worker, jb);
+}
+
+/* Classifies the whole volume described by jb (voxels and plan set) and
+ * installs it; the context is untouched on failure. */
+static vpResult job_run(vpContext *vpc, Job *jb)
+{
+    vpClassified *cv;
+    const size_t xlen = (size_t)vpc->xlen, ylen = (size_t)vpc->ylen;
+    const size_t bpv = (size_t)jb->pl.rle_bpv;
+    int parts;
+    vpResult r = VP_OK;
+
+    jb->scans = ylen * (size_t)vpc->zlen;
+    jb->chunk = (jb->scans + MIN_CHUNKS - 1) / MIN_CHUNKS;
+    /* but not so small that handing chunks over costs more than them */
+    if (jb->chunk < (MIN_CHUNK_VOXELS + xlen - 1) / xlen)
+        jb->chunk = (MIN_CHUNK_VOXELS + xlen - 1) / xlen;
+    if (jb->chunk > ylen)
+        jb->chunk = ylen;
+    jb->nchunks = (jb->scans + jb->chunk - 1) / jb->chunk;
+    if ((cv = jb->cv = build_begin(vpc, &jb->pl)) == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    parts = vpc->num_threads;
+    if ((size_t)parts > jb->nchunks)
+        parts = (int)jb->nchunks;
+    /* Threads append without growing the copy: a reallocation would call
+     * the application's allocation callbacks from a worker thread. */
+    if (cv->runs_cap < jb->scans * (xlen + 2) ||
+        cv->data_cap < jb->scans * xlen)
+        parts = 1;
+    if (parts > 1) {
+        /* records aligned to their size after the run bytes */
+        jb->stage_runs = (jb->chunk * (xlen + 2) + 7) / 8 * 8;
+        jb->stage_bytes = jb->stage_runs + jb->chunk * xlen * bpv;
+        jb->stage = vp_alloc(vpc, vp_size_mul((size_t)parts, jb->stage_bytes),
+                             "classification staging");
+        if (jb->stage == NULL || pthread_mutex_init(&jb->lock, NULL) != 0) {
+            vp_free(vpc, jb->stage);
+            jb->stage = NULL;
+            parts = 1;      /* slower, not wrong */
+        } else if (pthread_cond_init(&jb->turn, NULL) != 0) {
+            pthread_mutex_destroy(&jb->lock);
+            vp_free(vpc, jb->stage);
+            jb->stage = NULL;
+            parts = 1;
+        }
+    }
+    if (jb->scalars != NULL) {
+        jb->scratch_bytes = (size_t)jb->raw_bpv * xlen;
+        /* zeroed: the fields the normals kernel skips hold 0 */
+        jb->scratch = vp_calloc(vpc, vp_size_mul((size_t)parts,
+                                                 jb->scratch_bytes),
+                                "scalar scanlines");
+        if (jb->scratch == NULL)
+            r = vp_error(vpc, VPERROR_NO_MEMORY);
+    }
+    if (r == VP_OK) {
+        vp_progress_begin(vpc, &jb->pg, jb->scans);
+        if (parts > 1)
+            job_parallel(jb, parts);
+        else
+            r = job_sequential(vpc, jb);
+    }
+    if (jb->stage != NULL) {
+        pthread_cond_destroy(&jb->turn);
+        pthread_mutex_destroy(&jb->lock);
+        vp_free(vpc, jb->stage);
+        jb->stage = NULL;
+    }
+    vp_free(vpc, jb->scratch);
+    jb->scratch = NULL;
+    if (r != VP_OK) {
+        cv_free(vpc, cv);
+        return r;
+    }
+    cv->next_scanline = (int)jb->scans;
+    build_finish(vpc, cv);
+    install(vpc, cv);
+    vp_progress_end(&jb->pg);
+    return VP_OK;
+}
+
 vpResult vpClassifyVolume(vpContext *vpc)
 {
     vpResult r;
-    Plan pl;
-    vpClassified *cv;
-    const unsigned char *raw;
+    Job *jb;
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
     if ((r = vp_check_raw_volume(vpc)) != VP_OK ||
         (r = vp_check_classifier(vpc)) != VP_OK)
         return r;
-    plan_init(vpc, vpc->min_opacity, &pl);
-    cv = build_begin(vpc, &pl);
-    if (cv == NULL)
+    if ((jb = vp_calloc(vpc, sizeof *jb, "classification job")) == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
-    raw = vpc->raw_voxels;
-    for (int z = 0; z < vpc->zlen; z++) {
-        for (int y = 0; y < vpc->ylen; y++) {
-            const unsigned char *scan = raw +
-                (ptrdiff_t)z * vpc->zstride + (ptrdiff_t)y * vpc->ystride;
-            if ((r = build_scanline(vpc, cv, &pl, scan, vpc->xstride)) !=
-                VP_OK) {
-                cv_free(vpc, cv);
-                return r;
-            }
-        }
-        report_progress(vpc, (size_t)z + 1, (size_t)vpc->zlen);
-    }
-    build_finish(vpc, cv);
-    install(vpc, cv);
-    return VP_OK;
+    plan_init(vpc, vpc->min_opacity, &jb->pl);
+    jb->raw = vpc->raw_voxels;
+    jb->xstride = vpc->xstride;
+    jb->ystride = vpc->ystride;
+    jb->zstride = vpc->zstride;
+    r = job_run(vpc, jb);
+    vp_free(vpc, jb);
+    return r;
 }
 
 vpResult vpClassifyScalars(vpContext *vpc, unsigned char *scalar_data,
                            int length, int scalar_field, int gradient_field,
                            int normal_field)
 {
-    int xlen, ylen, zlen;
-    size_t slice, nscans, s = 0;
-    unsigned char *scan;
-    vpClassified *cv = NULL;
-    vpResult r = VP_OK;
-    Plan pl;
+    vpNormalsPlan *np;
+    vpResult r;
+    Job *jb;
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
-    xlen = vpc->xlen;
-    ylen = vpc->ylen;
-    zlen = vpc->zlen;
-    if (xlen <= 0 || ylen <= 0 || zlen <= 0 || vpc->raw_bytes_per_voxel <= 0)
+    if (vpc->xlen <= 0 || vpc->ylen <= 0 || vpc->zlen <= 0 ||
+        vpc->raw_bytes_per_voxel <= 0)
         return vp_error(vpc, VPERROR_BAD_VOLUME);
-    slice = (size_t)xlen * (size_t)ylen;
-    if (length < 0 || (size_t)length != slice * (size_t)zlen ||
+    if (length < 0 ||
+        (size_t)length != vp_voxel_count(vpc->xlen, vpc->ylen, vpc->zlen) ||
         scalar_data == NULL)
         return vp_error(vpc, VPERROR_BAD_SIZE);
-    nscans = (size_t)ylen * (size_t)zlen;
-    /* Zeroed so fields vpScanlineNormals skips hold 0, not garbage. */
-    scan = vp_calloc(vpc, (size_t)vpc->raw_bytes_per_voxel * (size_t)xlen,
-                     "scalar scanline");
-    if (scan == NULL)
-        return vp_error(vpc, VPERROR_NO_MEMORY);
-    for (int z = 0; z < zlen && r == VP_OK; z++) {
-        for (int y = 0; y < ylen; y++) {
-            unsigned char *sd = scalar_data + (size_t)z * slice +
-                                (size_t)y * (size_t)xlen;
-            r = vpScanlineNormals(vpc, xlen, sd,
-                                  y > 0 ? sd - xlen : NULL,
-                                  y < ylen - 1 ? sd + xlen : NULL,
-                                  z > 0 ? sd - slice : NULL,
-                                  z < zlen - 1 ? sd + slice : NULL,
-                                  scan, scalar_field, gradient_field,
-                                  normal_field);
-            if (r != VP_OK)
-                break;
-            /* Checked after the first scanline's normals, the order in
-             * which VolPack 1.0 reports the two kinds of error. */
-            if (cv == NULL) {
-                if ((r = vp_check_classifier(vpc)) != VP_OK)
-                    break;
-                plan_init(vpc, vpc->min_opacity, &pl);
-                if ((cv = build_begin(vpc, &pl)) == NULL) {
-                    r = vp_error(vpc, VPERROR_NO_MEMORY);
-                    break;
-                }
-            }
-            r = build_scanline(vpc, cv, &pl, scan, vpc->raw_bytes_per_voxel);
-            if (r != VP_OK)
-                break;
-            report_progress(vpc, ++s, nscans);
-        }
-    }
-    vp_free(vpc, scan);
-    if (r != VP_OK) {
-        cv_free(vpc, cv);
+    /* The normals' field errors come before the classifier's, the order
+     * in which VolPack 1.0 reports them. */
+    if ((np = vp_normals_plan(vpc, scalar_field, gradient_field,
+                              normal_field, &r)) == NULL)
+        return r;
+    if ((r = vp_check_classifier(vpc)) != VP_OK) {
+        vp_normals_plan_free(vpc, np);
         return r;
     }
-    build_finish(vpc, cv);
-    install(vpc, cv);
-    return VP_OK;
+    if ((jb = vp_calloc(vpc, sizeof *jb, "classification job")) == NULL) {
+        vp_normals_plan_free(vpc, np);
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    }
+    plan_init(vpc, vpc->min_opacity, &jb->pl);
+    jb->scalars = scalar_data;
+    jb->np = np;
+    jb->raw_bpv = vpc->raw_bytes_per_voxel;
+    r = job_run(vpc, jb);
+    vp_free(vpc, jb);
+    vp_normals_plan_free(vpc, np);
+    return r;
 }
 
 vpResult vpClassifyScanline(vpContext *vpc, void *voxels)

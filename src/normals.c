@@ -352,15 +352,69 @@ vpResult vpScanlineNormals(vpContext *vpc, int length,
     return VP_OK;
 }
 
+/* What the fast scanline path needs, built once per volume. */
+struct vpNormalsPlan {
+    field_offsets f;
+    /* a division per voxel costs more than this table per volume */
+    float recip[3 * 255 + 1];
+    small_table small;
+};
+
+static void plan_tables(vpNormalsPlan *np)
+{
+    np->recip[0] = 0.0f;
+    for (int l = 1; l <= 3 * 255; l++)
+        np->recip[l] = 1.0f / (float)l;
+    small_table_fill(&np->small);
+}
+
+vpNormalsPlan *vp_normals_plan(vpContext *vpc, int scalar_field,
+                               int grad_field, int norm_field, vpResult *err)
+{
+    vpNormalsPlan *np;
+    field_offsets f;
+    vpResult r;
+
+    /* the checks of vpScanlineNormals, in its order */
+    if ((r = vp_check_voxel_fields(vpc)) != VP_OK ||
+        (r = check_fields(vpc, scalar_field, grad_field, norm_field, &f)) !=
+            VP_OK) {
+        *err = r;
+        return NULL;
+    }
+    if ((np = vp_alloc(vpc, sizeof *np, "normals tables")) == NULL) {
+        *err = vp_error(vpc, VPERROR_NO_MEMORY);
+        return NULL;
+    }
+    np->f = f;
+    plan_tables(np);
+    *err = VP_OK;
+    return np;
+}
+
+void vp_normals_plan_free(vpContext *vpc, vpNormalsPlan *np)
+{
+    vp_free(vpc, np);
+}
+
+void vp_normals_scanline(const vpNormalsPlan *np, const unsigned char *s,
+                         const unsigned char *ym, const unsigned char *yp,
+                         const unsigned char *zm, const unsigned char *zp,
+                         int len, unsigned char *out, ptrdiff_t xstride)
+{
+    scanline(s, ym, yp, zm, zp, len, out, xstride, &np->f, np->recip,
+             &np->small);
+}
+
 vpResult vpVolumeNormals(vpContext *vpc, unsigned char *scalar_data,
                          int length, int scalar_field, int gradient_field,
                          int normal_field)
 {
-    field_offsets f;
     vpResult r;
-    int xlen, ylen, zlen, y, z, l;
-    float recip[3 * 255 + 1];
-    small_table small;
+    int xlen, ylen, zlen, y, z;
+    size_t slice, done = 0, total;
+    vpNormalsPlan np;
+    vpProgress pg;
 
     if (vpc == NULL)
         return VPERROR_BAD_VALUE;
@@ -369,32 +423,33 @@ vpResult vpVolumeNormals(vpContext *vpc, unsigned char *scalar_data,
     xlen = vpc->xlen;
     ylen = vpc->ylen;
     zlen = vpc->zlen;
-    if ((long long)length != (long long)xlen * ylen * zlen)
+    if (length < 0 || (size_t)length != vp_voxel_count(xlen, ylen, zlen))
         return vp_error(vpc, VPERROR_BAD_SIZE);
     if ((r = check_fields(vpc, scalar_field, gradient_field, normal_field,
-                          &f)) != VP_OK)
+                          &np.f)) != VP_OK)
         return r;
     if (scalar_data == NULL)
         return vp_error(vpc, VPERROR_BAD_VALUE);
 
-    /* a division per voxel costs more than this table per volume */
-    recip[0] = 0.0f;
-    for (l = 1; l <= 3 * 255; l++)
-        recip[l] = 1.0f / (float)l;
-    small_table_fill(&small);
+    plan_tables(&np);
+    slice = (size_t)xlen * (size_t)ylen;
+    total = (size_t)ylen * (size_t)zlen;
+    vp_progress_begin(vpc, &pg, total);
     for (z = 0; z < zlen; z++) {
         for (y = 0; y < ylen; y++) {
-            size_t row = ((size_t)z * ylen + y) * xlen;
+            size_t row = (size_t)z * slice + (size_t)y * (size_t)xlen;
             const unsigned char *s = scalar_data + row;
             int inner = (y > 0 && y < ylen - 1 && z > 0 && z < zlen - 1);
             unsigned char *out = (unsigned char *)vpc->raw_voxels +
                                  (ptrdiff_t)z * vpc->zstride +
                                  (ptrdiff_t)y * vpc->ystride;
             scanline(s, inner ? s - xlen : NULL, inner ? s + xlen : NULL,
-                     inner ? s - (size_t)xlen * ylen : NULL,
-                     inner ? s + (size_t)xlen * ylen : NULL, xlen, out,
-                     vpc->xstride, &f, recip, &small);
+                     inner ? s - slice : NULL, inner ? s + slice : NULL,
+                     xlen, out, vpc->xstride, &np.f, np.recip, &np.small);
         }
+        done += (size_t)ylen;
+        vp_progress_update(&pg, done);
     }
+    vp_progress_end(&pg);
     return VP_OK;
 }

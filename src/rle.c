@@ -266,6 +266,8 @@ static vpRLE *transpose(vpContext *vpc, const vpClassified *cv,
     dst->data = vp_alloc(vpc, vox_total ? vox_total * bpv : 1, "RLE data");
     if (dst->runs == NULL || dst->data == NULL)
         goto nomem;
+    vp_advise_large(dst->runs, runs_total);
+    vp_advise_large(dst->data, vox_total * bpv);
     tp.runs = dst->runs;
     tp.data = dst->data;
 

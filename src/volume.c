@@ -4,6 +4,9 @@
  * per-voxel helpers the classifier shares with the other stages.
  */
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "vp_internal.h"
 
@@ -279,4 +282,77 @@ int vp_rle_bytes_per_voxel(const vpContext *vpc)
      * largest field keeps records aligned for that field size. */
     bytes = end + 1;
     return (bytes + largest - 1) / largest * largest;
+}
+
+size_t vp_size_mul(size_t a, size_t b)
+{
+    if (a != 0 && b > SIZE_MAX / a)
+        return SIZE_MAX;
+    return a * b;
+}
+
+size_t vp_size_add(size_t a, size_t b)
+{
+    return b > SIZE_MAX - a ? SIZE_MAX : a + b;
+}
+
+size_t vp_voxel_count(int xlen, int ylen, int zlen)
+{
+    if (xlen <= 0 || ylen <= 0 || zlen <= 0)
+        return 0;
+    return vp_size_mul(vp_size_mul((size_t)xlen, (size_t)ylen),
+                       (size_t)zlen);
+}
+
+void vp_progress_begin(vpContext *vpc, vpProgress *pg, size_t total)
+{
+    pg->vpc = vpc;
+    pg->total = total;
+    pg->percent = 0;
+    vp_status(vpc, 0.0);
+}
+
+void vp_progress_update(vpProgress *pg, size_t done)
+{
+    unsigned percent;
+
+    /* the end is reported by vp_progress_end alone, so 1.0 comes once
+     * and only when the work really is complete */
+    if (done >= pg->total)
+        return;
+    /* in double: done * 100 could wrap a 32-bit size_t */
+    percent = (unsigned)((double)done * 100.0 / (double)pg->total);
+    if (percent > pg->percent) {
+        pg->percent = percent;
+        vp_status(pg->vpc, (double)done / (double)pg->total);
+    }
+}
+
+void vp_progress_end(vpProgress *pg)
+{
+    vp_status(pg->vpc, 1.0);
+}
+
+void vp_advise_large(void *p, size_t n)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    /* A page fault costs ~12 us on the virtual machines this runs on,
+     * more than classifying a thousand voxels, and a run-length copy of a
+     * big volume is written once into fresh memory: with transparent huge
+     * pages it faults once per 2 MiB instead of once per 4 KiB.  Advice
+     * only, for the whole 2 MiB pages inside the block; a refusal (no THP,
+     * other kernels) changes nothing. */
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    uintptr_t a, e;
+
+    if (p == NULL || n < 4 * huge)
+        return;
+    a = ((uintptr_t)p + huge - 1) & ~(huge - 1);
+    e = ((uintptr_t)p + n) & ~(huge - 1);
+    if (e > a)
+        (void)madvise((void *)a, e - a, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)n;
+#endif
 }

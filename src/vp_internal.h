@@ -430,4 +430,41 @@ void vp_parallel(int count, vpTaskFunc fn, void *arg);
  * runs nothing if the threads cannot all be created, else 0. */
 int vp_parallel_all(int count, vpTaskFunc fn, void *arg);
 
+/* ---- sizes, progress, the normals kernel (volume.c, normals.c) ---- */
+/* a * b and a + b, saturating at SIZE_MAX: a size that does not fit
+ * then fails its allocation (VPERROR_NO_MEMORY) instead of wrapping. */
+size_t vp_size_mul(size_t a, size_t b);
+size_t vp_size_add(size_t a, size_t b);
+/* xlen*ylen*zlen in size_t (0 if any is not positive). */
+size_t vp_voxel_count(int xlen, int ylen, int zlen);
+/* Progress through the status callback: 0.0 at begin, done/total each
+ * time another whole percent is done, exactly 1.0 at end; the fractions
+ * increase strictly, at most 101 calls.  Call it from the thread that
+ * called the library only. */
+typedef struct {
+    vpContext *vpc;
+    size_t total;
+    unsigned percent;           /* last reported */
+} vpProgress;
+void vp_progress_begin(vpContext *vpc, vpProgress *pg, size_t total);
+void vp_progress_update(vpProgress *pg, size_t done);
+void vp_progress_end(vpProgress *pg);
+/* vpScanlineNormals' kernel with vpVolumeNormals' tables, for callers
+ * that compute many scanlines (vpClassifyScalars).  The plan checks the
+ * fields as vpScanlineNormals does (errors recorded). */
+typedef struct vpNormalsPlan vpNormalsPlan;
+vpNormalsPlan *vp_normals_plan(vpContext *vpc, int scalar_field,
+                               int grad_field, int norm_field,
+                               vpResult *err);
+void vp_normals_plan_free(vpContext *vpc, vpNormalsPlan *np);
+void vp_normals_scanline(const vpNormalsPlan *np, const unsigned char *s,
+                         const unsigned char *ym, const unsigned char *yp,
+                         const unsigned char *zm, const unsigned char *zp,
+                         int len, unsigned char *out, ptrdiff_t xstride);
+/* Hints that a large fresh block will be written through (transparent
+ * huge pages where the system has them); never fails, changes nothing
+ * for small blocks. */
+void vp_advise_large(void *p, size_t n);
+/* ---- end of sizes, progress, normals kernel ---- */
+
 #endif /* VP_INTERNAL_H */
