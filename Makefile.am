@@ -97,6 +97,10 @@ examples_bench_stereo_LDFLAGS = -no-install
 examples_bench_raycast_SOURCES = examples/bench_raycast.c examples/bench_metrics.h
 examples_bench_raycast_LDADD = libvolpack.la $(LIBM)
 examples_bench_raycast_LDFLAGS = -no-install
+noinst_PROGRAMS += examples/bench_warp
+examples_bench_warp_SOURCES = examples/bench_warp.c
+examples_bench_warp_LDADD = examples/libvpexample.la libvolpack.la $(LIBM)
+examples_bench_warp_LDFLAGS = -no-install
 
 if HAVE_OIIO
 noinst_LTLIBRARIES += examples/libvpimage.la
@@ -118,11 +122,13 @@ BENCH_ARGS =
 # bench_scale takes -quick (a smoke run) and writes bench_scale.csv/.svg
 BENCH_SCALE_ARGS =
 bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT) \
-	examples/bench_raycast$(EXEEXT) examples/bench_scale$(EXEEXT)
+	examples/bench_raycast$(EXEEXT) \
+	examples/bench_scale$(EXEEXT) examples/bench_warp$(EXEEXT)
 	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
 	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_raycast$(EXEEXT) $(BENCH_ARGS) && \
+	./examples/bench_warp$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_scale$(EXEEXT) $(BENCH_SCALE_ARGS)
 
 # "make demo": a stereo pair of the built-in phantom (and of brainsmall if
@@ -172,6 +178,7 @@ VP_UNIT_TESTS = \
 	test/test_classify \
 	test/test_view \
 	test/test_render \
+	test/test_warp \
 	test/test_reference \
 	test/test_stereo \
 	test/test_raycast \
@@ -209,6 +216,9 @@ test_test_view_LDFLAGS = -no-install
 test_test_render_SOURCES = test/test_render.c
 test_test_render_LDADD = $(VP_TEST_LIBS)
 test_test_render_LDFLAGS = -no-install
+test_test_warp_SOURCES = test/test_warp.c
+test_test_warp_LDADD = $(VP_TEST_LIBS)
+test_test_warp_LDFLAGS = -no-install
 test_test_reference_SOURCES = test/test_reference.c
 test_test_reference_LDADD = $(VP_TEST_LIBS)
 test_test_reference_LDFLAGS = -no-install

@@ -398,6 +398,10 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
 /* Warp ib through v->warp into image (layout of vpSetImage). */
 void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image);
+/* The same warp computed pixel by pixel without shortcuts: the definition
+ * vp_warp must match byte for byte (kept for the tests). */
+void vp_warp_reference(const vpContext *vpc, const vpView *v,
+                       const vpIntImage *ib, unsigned char *image);
 /* The checks vpRenderClassifiedVolume makes before factoring the view
  * (shader, voxel fields) and after (classified copy, image). */
 vpResult vp_render_precheck(vpContext *vpc);
