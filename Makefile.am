@@ -184,6 +184,8 @@ VP_UNIT_TESTS = \
 	test/test_raycast \
 	test/test_shadow \
 	test/test_file \
+	test/test_legacy \
+	test/test_filediff \
 	test/test_brute \
 	test/test_utils \
 	test/test_octree \
@@ -234,6 +236,13 @@ test_test_shadow_LDFLAGS = -no-install
 test_test_file_SOURCES = test/test_file.c
 test_test_file_LDADD = $(VP_TEST_LIBS)
 test_test_file_LDFLAGS = -no-install
+test_test_legacy_SOURCES = test/test_legacy.c
+test_test_legacy_LDADD = $(VP_TEST_LIBS)
+test_test_legacy_LDFLAGS = -no-install
+# dlopen (of the real VolPack) is in libc on glibc >= 2.34: no -ldl
+test_test_filediff_SOURCES = test/test_filediff.c
+test_test_filediff_LDADD = $(VP_TEST_LIBS)
+test_test_filediff_LDFLAGS = -no-install
 test_test_brute_SOURCES = test/test_brute.c
 test_test_brute_LDADD = $(VP_TEST_LIBS)
 test_test_brute_LDFLAGS = -no-install
