@@ -80,6 +80,8 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
         if (aa_ > minop && lnk[p] == 0)                                    \
             COMPOSITE_DIRECT(p, (void)0);                                  \
     } while (0)
+/* (after PIXEL_OPAQUE at p: the same here) */
+#define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE(p)
 
 #define KNAME comp_g1
 #define KCH 1
@@ -149,6 +151,7 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
 #undef PIXEL_OPAQUE
 #undef OPAQUE_RUN
 #undef SAMPLE_AND_COMPOSITE
+#undef SAMPLE_AND_COMPOSITE_CHECKED
 
 typedef void (*vpKernel)(vpKArgs *);
 
@@ -488,31 +491,38 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
  * when the offset changes.  Nearest: a target pixel that the open
  * segment would make opaque gets that segment now, which makes it opaque
  * (as the exact render would have at that sample) and its links valid. */
-static inline int target_run(vpStereoTargets *st, vpEyeTarget *t, int p)
+static __attribute__((noinline)) int
+target_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
+{
+    float *sg = t->srow + (size_t)p * (st->channels + 1);
+    const size_t ti = (size_t)(t->tlnk - t->ib->lnk) + q;
+    if (st->channels == 1)
+        seg_onto(st, t, sg, ti, 1);
+    else
+        seg_onto(st, t, sg, ti, 3);
+    if (t->tlnk[q] == 0)
+        return 0;               /* rounding: not opaque after all */
+    return opaque_run(t->tlnk, q, t->ib->width);
+}
+
+static inline __attribute__((always_inline)) int
+target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
 {
     const int q = p + t->qoff;
+    float ta, sa;
     if (p < t->pmin)
         return t->pmin - p;
     if (p > t->pmax)
         return INT_MAX / 2;
-    if (t->tlnk[q] == 0) {
-        const int CH = st->channels;
-        const float *sg;
-        float ta;
-        if (st->linear)
-            return 0;
-        sg = t->srow + (size_t)p * (CH + 1);
-        ta = t->trow[(size_t)q * (CH + 1) + CH];
-        if (!(ta + sg[CH] * (1.0f - ta) >= st->max_opacity))
-            return 0;
-        if (CH == 1)
-            seg_onto(st, t, (float *)sg, (size_t)(t->tlnk - t->ib->lnk) + q, 1);
-        else
-            seg_onto(st, t, (float *)sg, (size_t)(t->tlnk - t->ib->lnk) + q, 3);
-        if (t->tlnk[q] == 0)
-            return 0;           /* rounding: not opaque after all */
-    }
-    return opaque_run(t->tlnk, q, t->ib->width);
+    if (t->tlnk[q] != 0)
+        return opaque_run(t->tlnk, q, t->ib->width);
+    if (st->linear)
+        return 0;
+    ta = t->trow[(size_t)q * (CH + 1) + CH];
+    sa = t->srow[(size_t)p * (CH + 1) + CH];
+    if (!(ta + sa * (1.0f - ta) >= st->max_opacity))
+        return 0;
+    return target_close(st, t, p, q);
 }
 
 /* Linear: reload the four voxels with each target eye's own opacity
@@ -572,19 +582,26 @@ static inline int target_run(vpStereoTargets *st, vpEyeTarget *t, int p)
     } while (0)
 
 /* ... to every target that can still take it (target_run also hands a
- * segment that has made its target pixel opaque over to it) */
-#define SEG_DELIVER(p)                                                     \
+ * segment that has made its target pixel opaque over to it).  CHECKED:
+ * PIXEL_OPAQUE has just run target_run at p, so a target pixel that is
+ * not marked opaque can take the sample. */
+#define SEG_DELIVER(p, CHECKED)                                            \
     do {                                                                   \
         int e_;                                                            \
-        for (e_ = 0; e_ < st->count; e_++)                                 \
-            if (target_run(st, &st->t[e_], (p)) == 0)                      \
-                SEG_ADD(&st->t[e_], (p));                                  \
+        for (e_ = 0; e_ < st->count; e_++) {                               \
+            vpEyeTarget *t_ = &st->t[e_];                                  \
+            if ((CHECKED) ? ((p) >= t_->pmin && (p) <= t_->pmax &&         \
+                             t_->tlnk[(p) + t_->qoff] == 0)                \
+                          : target_run(st, t_, (p), KCH) == 0)             \
+                SEG_ADD(t_, (p));                                          \
+        }                                                                  \
     } while (0)
 
 /* Pixels from p that every image can skip, 0 if one still takes samples
  * at p: the shortest of the eyes' runs. */
-static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
-                           int end, int direct)
+static inline __attribute__((always_inline)) int
+skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
+         const int CH)
 {
     int s = INT_MAX, e;
     if (direct) {
@@ -593,7 +610,7 @@ static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
         s = opaque_run(lnk, p, end);
     }
     for (e = 0; e < st->count; e++) {
-        const int r = target_run(st, &st->t[e], p);
+        const int r = target_run(st, &st->t[e], p, CH);
         if (r == 0)
             return 0;
         if (r < s)
@@ -606,7 +623,7 @@ static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
  * the run found is kept for OPAQUE_RUN, which always follows */
 #define PIXEL_OPAQUE(p)                                                    \
     ((!direct || lnk[p] != 0) &&                                           \
-     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct)) != 0)
+     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH)) != 0)
 #define OPAQUE_RUN(p) skip_s_
 
 /* Nearest.  While the rendered pixel is still taking samples its segment
@@ -615,7 +632,7 @@ static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
  * here would only repeat work (the left eye alone has one target).  A
  * rendered pixel that is opaque goes on feeding the targets that can
  * still take samples. */
-#define SAMPLE_AND_COMPOSITE(p)                                            \
+#define SAMPLE_AND_COMPOSITE_X(p, CHECKED)                                 \
     do {                                                                   \
         RESAMPLE();                                                        \
         if (aa_ > minop) {                                                 \
@@ -623,10 +640,12 @@ static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
                 COMPOSITE_DIRECT(p, (void)0);                              \
                 SEG_ADD(&st->t[0], (p));                                   \
             } else {                                                       \
-                SEG_DELIVER(p);                                            \
+                SEG_DELIVER(p, CHECKED);                                   \
             }                                                              \
         }                                                                  \
     } while (0)
+#define SAMPLE_AND_COMPOSITE(p) SAMPLE_AND_COMPOSITE_X(p, 0)
+#define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE_X(p, 1)
 
 #define KNAME comps_g1
 #define KCH 1
@@ -665,8 +684,10 @@ static inline int skip_run(vpStereoTargets *st, uint32_t *lnk, int p,
 #include "composite_body.h"
 
 #undef SAMPLE_AND_COMPOSITE
+#undef SAMPLE_AND_COMPOSITE_CHECKED
 /* Linear: every sample, re-sampled with the target's own weights, goes
  * straight into the target image. */
+#define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE(p)
 #define SAMPLE_AND_COMPOSITE(p)                                            \
     do {                                                                   \
         RESAMPLE();                                                        \

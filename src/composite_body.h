@@ -296,7 +296,7 @@ static void KNAME(vpKArgs *ka)
                     else { for (ch = 0; ch < KCH; ch++) ctc[ch] = 0; }
                     if (bnz) { LOAD_B(bd, cba, cbc); bd += bpv; }
                     else { for (ch = 0; ch < KCH; ch++) cbc[ch] = 0; }
-                    SAMPLE_AND_COMPOSITE(p);
+                    SAMPLE_AND_COMPOSITE_CHECKED(p);
                     pta = cta; pba = cba;
                     prt = crt; prb = crb;
                     for (ch = 0; ch < KCH; ch++) { ptc[ch] = ctc[ch]; pbc[ch] = cbc[ch]; }

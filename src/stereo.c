@@ -265,7 +265,9 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     }
     if (r == VP_OK) {
         t1 = vp_now_us();
-        vp_clear_ibuf(rib);
+        /* the middle eye's own image is never composited (or read) */
+        if (!middle)
+            vp_clear_ibuf(rib);
         for (e = 0; e < ntargets; e++)
             vp_clear_ibuf(tib[e]);
         vpc->timer_us[VPTIMER_CLEAR] += vp_now_us() - t1;
