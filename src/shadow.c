@@ -109,12 +109,17 @@ vpResult vp_shadow_begin(vpContext *vpc, const vpView *v, vpShadow *sh)
     sh->bias = vpc->shadow_bias;
     n = (size_t)sh->view.width * sh->view.height;
     if (n > vpc->shadow_cap) {
-        float *b = vp_alloc(vpc, n * sizeof(float), "shadow buffer");
+        /* the size hints, as for the intermediate image, only make the
+         * first allocation big enough for the views to come */
+        const size_t hint = (size_t)vpc->shadow_width_hint *
+                            (size_t)vpc->shadow_height_hint;
+        const size_t cap = hint > n ? hint : n;
+        float *b = vp_alloc(vpc, cap * sizeof(float), "shadow buffer");
         if (b == NULL)
             return vp_error(vpc, VPERROR_NO_MEMORY);
         vp_free(vpc, vpc->shadow_buf);
         vpc->shadow_buf = b;
-        vpc->shadow_cap = n;
+        vpc->shadow_cap = cap;
     }
     memset(vpc->shadow_buf, 0, n * sizeof(float));
     vpc->shadow_width = sh->view.width;

@@ -296,6 +296,17 @@ static void test_bias_and_buffer(void **state)
     assert_true(w >= XL + 1 + 10 && w <= XL + 1 + 11);
     assert_int_equal(h, YL + 1);
     assert_int_equal(vpRenderClassifiedVolume(S.vpc), VP_OK);
+    memcpy(C, S.img, (size_t)IMG * IMG);
+    /* size hints only make the buffer's memory bigger */
+    assert_int_equal(vpSeti(S.vpc, VP_SHADOW_WIDTH_HINT, 300), VP_OK);
+    assert_int_equal(vpSeti(S.vpc, VP_SHADOW_HEIGHT_HINT, 200), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(S.vpc), VP_OK);
+    assert_memory_equal(C, S.img, (size_t)IMG * IMG);
+    {
+        int w2 = 0;
+        assert_int_equal(vpGeti(S.vpc, VP_SHADOW_WIDTH, &w2), VP_OK);
+        assert_int_equal(w2, w);
+    }
     buf = malloc((size_t)w * h);
     assert_non_null(buf);
     assert_int_equal(vpGetImage(S.vpc, buf, w + 1, h, w + 1, VP_ALPHA,
