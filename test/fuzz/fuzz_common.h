@@ -47,7 +47,10 @@ static inline void fz_result(vpContext *vpc, vpResult r, const char *what)
     if (!fz_code_ok(r))
         FZ_FAIL(what);
     e = vpGetError(vpc);
-    if (r != VP_OK && e != r)
+    /* as in VolPack 1.0, two results are returned without being recorded:
+     * vpShadeTable's singular MODEL and a render's VPERROR_BAD_SHADOW */
+    if (r != VP_OK && e != r &&
+        !(e == VP_OK && (r == VPERROR_SINGULAR || r == VPERROR_BAD_SHADOW)))
         FZ_FAIL(what);
 }
 

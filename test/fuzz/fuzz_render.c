@@ -68,6 +68,8 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     unsigned char *vox = NULL, *scalars = NULL, *img = NULL, *left = NULL;
     unsigned char *right = NULL, *dst = NULL;
     float *ctab[VP_MAX_FIELDS] = { NULL }, *shade = NULL, *weight = NULL;
+    float *shadow = NULL;
+    int cf = 0, wf = 0, shade_bytes = 0, weight_bytes = 0;
     float filt[64];
     int sizes[VP_MAX_FIELDS], offs[VP_MAX_FIELDS], maxes[VP_MAX_FIELDS];
     size_t nvox, shade_n = 1;
@@ -142,8 +144,9 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     /* shading */
     ch = fz_byte(&in) & 1 ? 3 : 1;
     nm = fz_int(&in, 1, 3);
+    cf = fz_int(&in, 0, nvf - 1);
+    wf = fz_int(&in, 0, nvf - 1);
     {
-        int cf = fz_int(&in, 0, nvf - 1), wf = fz_int(&in, 0, nvf - 1);
         int rows = maxes[cf] >= 0 && maxes[cf] <= 65535 ? maxes[cf] + 1 : 1;
         int wrows = maxes[wf] >= 0 && maxes[wf] <= 65535 ? maxes[wf] + 1 : 1;
         shade_n = (size_t)rows * ch * nm;
@@ -153,9 +156,10 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
             goto out;
         for (int k = 0; k < wrows * nm; k++)
             weight[k] = fz_table_value(&in);
-        FZ_CALL(vpSetLookupShader(vpc, ch, nm, cf, shade,
-                                  rows * ch * nm * (int)sizeof(float), wf,
-                                  weight, wrows * nm * (int)sizeof(float)));
+        shade_bytes = rows * ch * nm * (int)sizeof(float);
+        weight_bytes = wrows * nm * (int)sizeof(float);
+        FZ_CALL(vpSetLookupShader(vpc, ch, nm, cf, shade, shade_bytes, wf,
+                                  weight, weight_bytes));
     }
     for (int m = 0; m < nm; m++)
         FZ_CALL(vpSetMaterial(vpc, VP_MATERIAL0 + m,
@@ -224,6 +228,35 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     FZ_CALL(vpEnable(vpc, VP_VIEW_X_AXIS + fz_int(&in, 0, 2),
                      (int)(fz_byte(&in) & 7) != 0));
     FZ_CALL(vpSeti(vpc, VP_INT_WIDTH_HINT, fz_int(&in, 0, 64)));
+    /* threads (0 is refused), shadows, the ray-casting renderer */
+    FZ_CALL(vpSeti(vpc, VP_NUM_THREADS, fz_int(&in, 0, 3)));
+    if (fz_byte(&in) & 1) {
+        shadow = calloc(shade_n, sizeof(float));
+        if (shadow == NULL)
+            goto out;
+        FZ_CALL(vpSetShadowLookupShader(vpc, ch, nm, cf, shade, shade_bytes,
+                                        wf, weight, weight_bytes, shadow,
+                                        fz_byte(&in) & 7 ? shade_bytes
+                                                         : shade_bytes - 4));
+        FZ_CALL(vpSeti(vpc, VP_SHADOW_LIGHT, VP_LIGHT0 + fz_int(&in, -1, 5)));
+        FZ_CALL(vpSeti(vpc, VP_SHADOW_BIAS, fz_int(&in, -1, 8)));
+        FZ_CALL(vpSeti(vpc, VP_SHADOW_WIDTH_HINT, fz_int(&in, 0, 64)));
+        FZ_CALL(vpEnable(vpc, VP_SHADOW, 1));
+        FZ_CALL(vpShadeTable(vpc));
+        for (int k = 0; k < 16; k++)
+            shadow[(size_t)fz_int(&in, 0, 65535) % shade_n] =
+                fz_table_value(&in);
+    }
+    FZ_CALL(vpSeti(vpc, VP_STEREO_RENDERER, VP_RENDERER_SHEAR_WARP +
+                                                fz_int(&in, 0, 1)));
+    FZ_CALL(vpSeti(vpc, VP_RAYCAST_METHOD, VP_RAYCAST_POINT +
+                                               fz_int(&in, 0, 2)));
+    {
+        /* steps the replayed corpus can afford under valgrind, and one
+         * refused value */
+        static const double steps[4] = { 0.5, 1.0, 2.5, -1.0 };
+        FZ_CALL(vpSetd(vpc, VP_RAYCAST_STEP, steps[fz_int(&in, 0, 3)]));
+    }
     /* image */
     pt = VP_ALPHA + fz_int(&in, 0, 6);
     iw = fz_int(&in, 1, 64);
@@ -240,7 +273,8 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     /* render */
     nv = fz_int(&in, 1, 4);
     for (i = 0; i < nv; i++) {
-        switch (fz_byte(&in) % 5) {
+        switch (fz_byte(&in) % 6) {
+        case 5: FZ_CALL(vpRenderRayCast(vpc)); break;
         case 0: FZ_CALL(vpRenderClassifiedVolume(vpc)); break;
         case 1: FZ_CALL(vpRenderStereo(vpc, left, right)); break;
         case 2: FZ_CALL(vpRenderRawVolume(vpc)); break;
@@ -311,6 +345,7 @@ out:
         free(ctab[p]);
     free(shade);
     free(weight);
+    free(shadow);
     free(img);
     free(left);
     free(right);
