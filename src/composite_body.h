@@ -192,6 +192,15 @@ static void KNAME(vpKArgs *ka)
         if (ka->band == 0 && ka->vpc->status_func != NULL)
             vp_status(ka->vpc, (double)kk / kcount);
         for (j = 0; j <= jcount; j++) {
+            /* a row whose two voxel scanlines hold no voxel gets nothing
+             * from this slice: the index says so in O(1) */
+            {
+                const size_t s0 = (size_t)k * jcount;
+                const size_t *sd = rle->scan_data + s0;
+                if ((j == 0 || sd[j] == sd[j - 1]) &&
+                    (j == jcount || sd[j + 1] == sd[j]))
+                    continue;
+            }
             /* cursors over the top (j-1) and bottom (j) voxel scanlines */
             const unsigned char *tr = NULL, *td = NULL, *br = NULL, *bd = NULL;
             int tl = INT_MAX, tnz = 0, bl = INT_MAX, bnz = 0;
