@@ -18,12 +18,6 @@
 #include <string.h>
 #include "vp_internal.h"
 
-/* The world axes along i, j and k for each principal axis. */
-static const int brute_perm[3][3] = {
-    { VP_Y_AXIS, VP_Z_AXIS, VP_X_AXIS },
-    { VP_Z_AXIS, VP_X_AXIS, VP_Y_AXIS },
-    { VP_X_AXIS, VP_Y_AXIS, VP_Z_AXIS },
-};
 
 /* Output conversion of the final warp: truncation, clamped to 0..255. */
 static unsigned char brute_byte(double x)
@@ -230,7 +224,7 @@ vpResult vpBruteForceRender(vpContext *vpc)
     {
         const int lens[3] = { vpc->xlen, vpc->ylen, vpc->zlen };
         const int strd[3] = { vpc->xstride, vpc->ystride, vpc->zstride };
-        const int *pm = brute_perm[v->axis];
+        const int *pm = vp_axis_perm[v->axis];
         ilen = lens[pm[0]];
         jlen = lens[pm[1]];
         klen = lens[pm[2]];

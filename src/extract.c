@@ -7,12 +7,6 @@
 #include <string.h>
 #include "vp_internal.h"
 
-/* The world axes along i, j and k of each principal axis. */
-static const int ext_perm[3][3] = {
-    { VP_Y_AXIS, VP_Z_AXIS, VP_X_AXIS },
-    { VP_Z_AXIS, VP_X_AXIS, VP_Y_AXIS },
-    { VP_X_AXIS, VP_Y_AXIS, VP_Z_AXIS },
-};
 
 static unsigned char ext_byte(double x)
 {
@@ -245,7 +239,7 @@ vpResult vpExtract(vpContext *vpc, int volume_type, int x0, int y0, int z0,
 
     {
         const int bpv = vpc->cv->rle_bpv;
-        const int *pm = ext_perm[axis];
+        const int *pm = vp_axis_perm[axis];
         const int lo[3] = { x0, y0, z0 }, hi[3] = { x1, y1, z1 };
         const int off = field >= 0 ? vpc->field_offset[field] : 0;
         int i, j, k, c[3];
@@ -326,7 +320,7 @@ vpResult vpTranspose(vpContext *vpc, int kaxis)
     old[0] = vpc->xstride;
     old[1] = vpc->ystride;
     old[2] = vpc->zstride;
-    pm = ext_perm[kaxis];
+    pm = vp_axis_perm[kaxis];
     bpv = (size_t)vpc->raw_bytes_per_voxel;
     /* new layout: i fastest, then j, then k, packed */
     nst[pm[0]] = (int)bpv;

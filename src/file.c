@@ -354,8 +354,6 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
 
 #define CV_WORDS 16
 
-/* The world axes (0=x, 1=y, 2=z) along i, j and k of each copy. */
-static const int cv_perm[3][3] = { { 1, 2, 0 }, { 2, 0, 1 }, { 0, 1, 2 } };
 
 static int cv_building(const vpClassified *cv)
 {
@@ -398,8 +396,8 @@ vpResult vpStoreClassifiedVolume(vpContext *vpc, int fd)
         const vpRLE *c = copy[a];
         if (c == NULL)
             continue;
-        if (c->ilen != len[cv_perm[a][0]] || c->jlen != len[cv_perm[a][1]] ||
-            c->klen != len[cv_perm[a][2]] || c->klen > VP_MAX_VOLUME_DIM ||
+        if (c->ilen != len[vp_axis_perm[a][0]] || c->jlen != len[vp_axis_perm[a][1]] ||
+            c->klen != len[vp_axis_perm[a][2]] || c->klen > VP_MAX_VOLUME_DIM ||
             c->num_runs == 0)
             return vp_error(vpc, VPERROR_BAD_VOLUME);
         /* scan offsets are 32-bit signed byte indices */
@@ -614,9 +612,9 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
     len[1] = (int)h[2];
     len[2] = (int)h[3];
     for (int a = 0; a < 3; a++) {
-        uint64_t ilen = (uint64_t)len[cv_perm[a][0]];
-        uint64_t jlen = (uint64_t)len[cv_perm[a][1]];
-        uint64_t nscans = jlen * (uint64_t)len[cv_perm[a][2]];
+        uint64_t ilen = (uint64_t)len[vp_axis_perm[a][0]];
+        uint64_t jlen = (uint64_t)len[vp_axis_perm[a][1]];
+        uint64_t nscans = jlen * (uint64_t)len[vp_axis_perm[a][2]];
         uint32_t runs = h[6 + 3 * a], vox = h[7 + 3 * a], noff = h[8 + 3 * a];
         if (runs == 0) {
             /* an absent copy has nothing at all */
@@ -645,9 +643,9 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
         vpRLE *c;
         if (h[6 + 3 * a] == 0)
             continue;
-        c = cv->axis[a] = vp_rle_create(vpc, len[cv_perm[a][0]],
-                                        len[cv_perm[a][1]],
-                                        len[cv_perm[a][2]]);
+        c = cv->axis[a] = vp_rle_create(vpc, len[vp_axis_perm[a][0]],
+                                        len[vp_axis_perm[a][1]],
+                                        len[vp_axis_perm[a][2]]);
         if (c == NULL) {
             r = VPERROR_NO_MEMORY;
             break;

@@ -65,10 +65,6 @@ struct vpOctree {
 
 typedef struct vpOctree Oct;
 
-/* The world axes (0=x, 1=y, 2=z) along i, j and k of each principal axis
- * (facts 4.1). */
-static const int perm[3][3] = { { 1, 2, 0 }, { 2, 0, 1 }, { 0, 1, 2 } };
-
 /* ---------------------------------------------------------------------
  * Small helpers.
  * ------------------------------------------------------------------- */
@@ -666,9 +662,9 @@ int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
     Spans s;
 
     s.o = vpc->octree;
-    s.wi = perm[axis][0];
-    s.wj = perm[axis][1];
-    s.wk = perm[axis][2];
+    s.wi = vp_axis_perm[axis][0];
+    s.wj = vp_axis_perm[axis][1];
+    s.wk = vp_axis_perm[axis][2];
     s.j = j;
     s.k = k;
     s.ilen = ilen;

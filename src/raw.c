@@ -31,8 +31,6 @@ int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
 #define FORCE_INLINE inline
 #endif
 
-/* The world axes (0=x, 1=y, 2=z) along i, j and k of each copy. */
-static const int perm[3][3] = { { 1, 2, 0 }, { 2, 0, 1 }, { 0, 1, 2 } };
 
 /* What classifying one voxel needs, in locals of the scanline loop. */
 typedef struct {
@@ -301,7 +299,7 @@ static vpRLE *classify_axis(vpContext *vpc, const vpView *v, int use_octree,
                             int rec, vpResult *err)
 {
     enum { NATURAL, TILE_J, TILE_K };
-    const int *pa = perm[v->axis];
+    const int *pa = vp_axis_perm[v->axis];
     const int len[3] = { vpc->xlen, vpc->ylen, vpc->zlen };
     const ptrdiff_t stride[3] = { vpc->xstride, vpc->ystride, vpc->zstride };
     const int ilen = len[pa[0]], jlen = len[pa[1]], klen = len[pa[2]];

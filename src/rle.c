@@ -77,8 +77,6 @@ void vp_rle_free(vpContext *vpc, vpRLE *rle)
     vp_free(vpc, rle);
 }
 
-/* The world axes (0=x, 1=y, 2=z) along i, j and k of each copy. */
-static const int perm[3][3] = { { 1, 2, 0 }, { 2, 0, 1 }, { 0, 1, 2 } };
 
 /*
  * Per target scanline: where the next voxel would extend the open opaque
@@ -219,7 +217,7 @@ static vpRLE *transpose(vpContext *vpc, const vpClassified *cv,
 {
     const vpRLE *src = cv->axis[src_axis];
     const int len[3] = { cv->xlen, cv->ylen, cv->zlen };
-    const int *dp = perm[dst_axis];
+    const int *dp = vp_axis_perm[dst_axis];
     const size_t bpv = (size_t)cv->rle_bpv;
     Transpose tp;
     vpRLE *dst;
@@ -233,7 +231,7 @@ static vpRLE *transpose(vpContext *vpc, const vpClassified *cv,
     tp.ilen = (unsigned)dst->ilen;
     tp.nscans = (size_t)dst->jlen * (size_t)dst->klen;
     for (int d = 0; d < 3; d++) {
-        int w = perm[src_axis][d];
+        int w = vp_axis_perm[src_axis][d];
         tp.scoef[d] = w == dp[2] ? (size_t)dst->jlen : w == dp[1] ? 1 : 0;
         tp.pcoef[d] = w == dp[0];
     }

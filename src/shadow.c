@@ -17,12 +17,6 @@
 #include <string.h>
 #include "vp_internal.h"
 
-/* Which object axis each of i, j, k is, per principal axis (view.c). */
-static const int perm[3][3] = {
-    { VP_Y_AXIS, VP_Z_AXIS, VP_X_AXIS },
-    { VP_Z_AXIS, VP_X_AXIS, VP_Y_AXIS },
-    { VP_X_AXIS, VP_Y_AXIS, VP_Z_AXIS },
-};
 
 vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
                         vpShadowView *sv)
@@ -47,7 +41,7 @@ vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
     if (!(len > 0.0) || !isfinite(len))
         return VPERROR_SINGULAR;
     for (q = 0; q < 3; q++)
-        d[q] = o[perm[v->axis][q]] / len;
+        d[q] = o[vp_axis_perm[v->axis][q]] / len;
     dk = d[2];
     /* the light must meet the slices in the order the camera composites
      * them (it shines from the viewer's side of the slices) */

@@ -44,7 +44,7 @@ void vp_screen_matrix(const vpContext *vpc, const vpMatrix4 view,
 }
 
 /* Which object axis each of i, j, k is, per principal axis. */
-static const int perm[3][3] = {
+const int vp_axis_perm[3][3] = {
     { VP_Y_AXIS, VP_Z_AXIS, VP_X_AXIS },    /* X: i=y j=z k=x */
     { VP_Z_AXIS, VP_X_AXIS, VP_Y_AXIS },    /* Y: i=z j=x k=y */
     { VP_X_AXIS, VP_Y_AXIS, VP_Z_AXIS },    /* Z: i=x j=y k=z */
@@ -91,15 +91,15 @@ vpResult vp_factor_view(const vpContext *vpc, const vpMatrix4 vm, int axis,
     v->axis = axis;
     for (r = 0; r < 4; r++) {
         for (c = 0; c < 3; c++)
-            v->pvm[r][c] = vm[r][perm[axis][c]];
+            v->pvm[r][c] = vm[r][vp_axis_perm[axis][c]];
         v->pvm[r][3] = vm[r][3];
     }
     dims[VP_X_AXIS] = vpc->xlen;
     dims[VP_Y_AXIS] = vpc->ylen;
     dims[VP_Z_AXIS] = vpc->zlen;
-    v->icount = dims[perm[axis][0]];
-    v->jcount = dims[perm[axis][1]];
-    v->kcount = dims[perm[axis][2]];
+    v->icount = dims[vp_axis_perm[axis][0]];
+    v->jcount = dims[vp_axis_perm[axis][1]];
+    v->kcount = dims[vp_axis_perm[axis][2]];
 
     p = (const double (*)[4])v->pvm;
     den = p[0][0] * p[1][1] - p[0][1] * p[1][0];

@@ -284,6 +284,9 @@ void vp_screen_matrix(const vpContext *vpc, const vpMatrix4 view,
 vpResult vp_factor_view(const vpContext *vpc, const vpMatrix4 vm,
                         int axis, vpView *out);
 void vp_view_shift(vpView *v, double du, double dv);
+/* vp_axis_perm[axis][0..2]: the object axes (VP_X_AXIS..) that are i, j
+ * and k when axis is the principal axis (view.c) */
+extern const int vp_axis_perm[3][3];
 /* Factor the context's own view into vpc->view if it is stale. */
 vpResult vp_update_view(vpContext *vpc);
 
