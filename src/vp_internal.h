@@ -430,7 +430,7 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
 typedef void (*vpTaskFunc)(void *arg, int index, int count);
 /* Runs fn(arg, i, count) for i = 0..count-1 (count clamped to 1 ..
  * VP_MAX_THREADS), part 0 on the calling thread, and returns when all
- * are done.  Never fails: a part whose thread cannot start runs here. */
+ * are done.  Never fails: without threads the parts run here in turn. */
 void vp_parallel(int count, vpTaskFunc fn, void *arg);
 /* The same with all count parts running at once (2 <= count <=
  * VP_MAX_THREADS), for parts that wait for each other; returns -1 and
