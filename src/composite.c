@@ -530,7 +530,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
  * composite onto the target pixel: the target eye's own arithmetic. */
 #define LIN_VOXEL(rec, a, c, t)                                            \
     do {                                                                   \
-        if ((rec) != NULL) { LOADX(rec, a, c, (t)->v.opac_correct, (t)->sdc); } \
+        if ((rec) != NULL) { LOADX(rec, a, c, (t)->v.opac_correct, (t)->sdc, 0); } \
         else { int z_; (a) = 0.0f; for (z_ = 0; z_ < KCH; z_++) (c)[z_] = 0.0f; } \
     } while (0)
 

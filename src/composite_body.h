@@ -20,46 +20,61 @@
  * the rendered eye of a stereo pair is bit-identical to a mono render.
  */
 
-/* LOAD(rec, a, c): opacity and premultiplied, depth-cued colour of one
- * classified voxel record. */
-#undef LOAD
+/* LOADX(rec, a, c, OPC, SDC, F): opacity and premultiplied, depth-cued
+ * colour of one classified voxel record; with shadows each colour entry
+ * adds the shadow light's term scaled by F, the light the shadow buffer
+ * lets through at the voxel (F is not evaluated without shadows). */
+#undef LIT_
+#undef SROW_
+#if KSHADOW
+#define LIT_(t, u, i, f) ((t)[i] + (u)[i] * (f))
+#define SROW_(off) (stab + (off))
+#else
+#define LIT_(t, u, i, f) ((t)[i])
+#define SROW_(off) ((const float *)NULL)
+#endif
 #undef LOADX
 #if KSHADE == 0
-#define LOADX(rec, a, c, OPC, SDC)                                         \
+#define LOADX(rec, a, c, OPC, SDC, F)                                      \
     do {                                                                   \
         uint16_t n_;                                                       \
-        const float *t_;                                                   \
+        const float *t_, *u_;                                              \
         float w_;                                                          \
+        int ch_;                                                           \
         memcpy(&n_, (rec) + coff, 2);                                      \
         if (n_ > cmax) n_ = (uint16_t)cmax;  /* data above its max */      \
         t_ = ctab + (size_t)n_ * KCH;                                      \
+        u_ = SROW_((size_t)n_ * KCH);                                      \
         (a) = (OPC)[(rec)[bpv1]];                                          \
-        w_ = (a) * (SDC);                                                    \
-        (c)[0] = t_[0] * w_;                                               \
-        if (KCH == 3) { (c)[KCH == 3 ? 1 : 0] = t_[KCH == 3 ? 1 : 0] * w_; \
-                        (c)[KCH == 3 ? 2 : 0] = t_[KCH == 3 ? 2 : 0] * w_; } \
+        w_ = (a) * (SDC);                                                  \
+        for (ch_ = 0; ch_ < KCH; ch_++)                                    \
+            (c)[ch_] = LIT_(t_, u_, ch_, F) * w_;                          \
+        (void)u_;                                                          \
     } while (0)
 #elif KSHADE == 1
-#define LOADX(rec, a, c, OPC, SDC)                                         \
+#define LOADX(rec, a, c, OPC, SDC, F)                                      \
     do {                                                                   \
         uint16_t n_;                                                       \
-        const float *t_, *wt_;                                             \
+        const float *t_, *u_, *wt_;                                        \
         float w_, s_[KCH];                                                 \
         int m_, ch_;                                                       \
         memcpy(&n_, (rec) + coff, 2);                                      \
         if (n_ > cmax) n_ = (uint16_t)cmax;  /* data above its max */      \
         t_ = ctab + (size_t)n_ * nm * KCH;                                 \
+        u_ = SROW_((size_t)n_ * nm * KCH);                                 \
         wt_ = wtab + (size_t)((rec)[woff] > wmax ? wmax : (rec)[woff]) * nm; \
         for (ch_ = 0; ch_ < KCH; ch_++) s_[ch_] = 0.0f;                    \
         for (m_ = 0; m_ < nm; m_++)                                        \
             for (ch_ = 0; ch_ < KCH; ch_++)                                \
-                s_[ch_] += t_[m_ * KCH + ch_] * wt_[m_];                   \
+                s_[ch_] += LIT_(t_, u_, m_ * KCH + ch_, F) * wt_[m_];      \
         (a) = (OPC)[(rec)[bpv1]];                                          \
         w_ = (a) * (SDC);                                                  \
         for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
+        (void)u_;                                                          \
     } while (0)
 #else
-#define LOADX(rec, a, c, OPC, SDC)                                         \
+/* a shading callback has no shadow term */
+#define LOADX(rec, a, c, OPC, SDC, F)                                      \
     do {                                                                   \
         float s_[3] = { 0.0f, 0.0f, 0.0f };                                \
         float w_;                                                          \
@@ -73,60 +88,11 @@
         for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
     } while (0)
 #endif
-#undef LOAD
-#define LOAD(rec, a, c) LOADX(rec, a, c, opc, sdc)
-
-/* The same with the shadow light's term, scaled by the light f that the
- * shadow buffer lets through at the voxel. */
-#undef LOADS
-#if KSHADE == 0
-#define LOADS(rec, a, c, f)                                                \
-    do {                                                                   \
-        uint16_t n_;                                                       \
-        const float *t_, *u_;                                              \
-        float w_;                                                          \
-        int ch_;                                                           \
-        memcpy(&n_, (rec) + coff, 2);                                      \
-        if (n_ > cmax) n_ = (uint16_t)cmax;                                \
-        t_ = ctab + (size_t)n_ * KCH;                                      \
-        u_ = stab + (size_t)n_ * KCH;                                      \
-        (a) = opc[(rec)[bpv1]];                                            \
-        w_ = (a) * sdc;                                                    \
-        for (ch_ = 0; ch_ < KCH; ch_++)                                    \
-            (c)[ch_] = (t_[ch_] + u_[ch_] * (f)) * w_;                     \
-    } while (0)
-#else
-#define LOADS(rec, a, c, f)                                                \
-    do {                                                                   \
-        uint16_t n_;                                                       \
-        const float *t_, *u_, *wt_;                                        \
-        float w_, s_[KCH];                                                 \
-        int m_, ch_;                                                       \
-        memcpy(&n_, (rec) + coff, 2);                                      \
-        if (n_ > cmax) n_ = (uint16_t)cmax;                                \
-        t_ = ctab + (size_t)n_ * nm * KCH;                                 \
-        u_ = stab + (size_t)n_ * nm * KCH;                                 \
-        wt_ = wtab + (size_t)((rec)[woff] > wmax ? wmax : (rec)[woff]) * nm; \
-        for (ch_ = 0; ch_ < KCH; ch_++) s_[ch_] = 0.0f;                    \
-        for (m_ = 0; m_ < nm; m_++)                                        \
-            for (ch_ = 0; ch_ < KCH; ch_++)                                \
-                s_[ch_] += (t_[m_ * KCH + ch_] +                           \
-                            u_[m_ * KCH + ch_] * (f)) * wt_[m_];           \
-        (a) = opc[(rec)[bpv1]];                                            \
-        w_ = (a) * sdc;                                                    \
-        for (ch_ = 0; ch_ < KCH; ch_++) (c)[ch_] = s_[ch_] * w_;           \
-    } while (0)
-#endif
 /* the top (j-1) and bottom (j) scanlines' voxel at position p */
 #undef LOAD_T
 #undef LOAD_B
-#if KSHADOW
-#define LOAD_T(rec, a, c) LOADS(rec, a, c, sft[p])
-#define LOAD_B(rec, a, c) LOADS(rec, a, c, sfb[p])
-#else
-#define LOAD_T(rec, a, c) LOAD(rec, a, c)
-#define LOAD_B(rec, a, c) LOAD(rec, a, c)
-#endif
+#define LOAD_T(rec, a, c) LOADX(rec, a, c, opc, sdc, sft[p])
+#define LOAD_B(rec, a, c) LOADX(rec, a, c, opc, sdc, sfb[p])
 
 static void KNAME(vpKArgs *ka)
 {
