@@ -296,7 +296,7 @@ typedef struct {
 
 /* Object-space xyz of inv * p, normalized; zero if it has no direction
  * (then its dot products vanish, which is the only sane reading). */
-static void to_object(vpVector3 out, vpMatrix4 inv, const double *p)
+void vp_to_object(vpVector3 out, vpMatrix4 inv, const double *p)
 {
     vpVector4 in, o;
 
@@ -441,13 +441,13 @@ vpResult vpShadeTable(vpContext *vpc)
      * the light.  All three are the negatives of the textbook vectors, so
      * every dot product, and h = normalize(l + v), comes out the same.
      */
-    to_object(j.v, inv, eye);
+    vp_to_object(j.v, inv, eye);
     for (l = 0; l < VP_MAX_LIGHTS; l++) {
         int k = j.lights.count;
         vpVector3 h;
         if (!vpc->light_enable[l])
             continue;
-        to_object(j.lights.l[k], inv, vpc->light_vector[l]);
+        vp_to_object(j.lights.l[k], inv, vpc->light_vector[l]);
         vpSetVector3(h, j.lights.l[k][0] + j.v[0],
                      j.lights.l[k][1] + j.v[1], j.lights.l[k][2] + j.v[2]);
         if (vpNormalize3(h) != VP_OK) {

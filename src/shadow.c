@@ -22,8 +22,8 @@ vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
                         vpShadowView *sv)
 {
     vpMatrix4 inv;
-    vpVector4 in, o;
-    double d[3], len, dk, wi, wj, L;
+    vpVector3 o;
+    double d[3], dk, wi, wj, L;
     const int l = vpc->shadow_light_num - VP_LIGHT0;
     int q;
 
@@ -32,16 +32,13 @@ vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
     if (vp_matrix_invert(inv, (const double (*)[4])
                          vpc->transforms[VP_MODEL]) != VP_OK)
         return VPERROR_SINGULAR;
-    /* object space, as vpShadeTable: the vector points from the light,
-     * so it is the direction the light travels */
-    vpSetVector4(in, vpc->light_vector[l][0], vpc->light_vector[l][1],
-                 vpc->light_vector[l][2], vpc->light_vector[l][3]);
-    vpMatrixVectorMult4(o, inv, in);
-    len = sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
-    if (!(len > 0.0) || !isfinite(len))
+    /* object space, as vpShadeTable sees it: the vector points from the
+     * light, so it is the direction the light travels */
+    vp_to_object(o, inv, vpc->light_vector[l]);
+    if (o[0] == 0.0 && o[1] == 0.0 && o[2] == 0.0)
         return VPERROR_SINGULAR;
     for (q = 0; q < 3; q++)
-        d[q] = o[vp_axis_perm[v->axis][q]] / len;
+        d[q] = o[vp_axis_perm[v->axis][q]];
     dk = d[2];
     /* the light must meet the slices in the order the camera composites
      * them (it shines from the viewer's side of the slices) */

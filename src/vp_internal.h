@@ -309,6 +309,9 @@ typedef struct {
 /* chkShadow: errors (recorded), or *use_shadow = 0 when shadows are off
  * (or were just turned off for a disabled light) */
 vpResult vp_check_shadow(vpContext *vpc, int *use_shadow);
+/* shade.c: object-space xyz of inv * p (a light vector), normalized, or
+ * zero when it has no direction */
+void vp_to_object(vpVector3 out, vpMatrix4 inv, const double *p);
 /* The light's view of v: VPERROR_BAD_SHADOW when the light does not meet
  * the slices in compositing order; nothing recorded. */
 vpResult vp_shadow_view(const vpContext *vpc, const vpView *v,
