@@ -371,11 +371,19 @@ flush_body(vpStereoTargets *st, vpEyeTarget *t, const int CH)
     const int W = st->width, TW = t->ib->width, TH = t->ib->height;
     size_t n;
     int c;
+    /* idx / W without a division (a flush can have one open segment per
+     * rendered pixel): the double product is within 1 of the quotient */
+    const double invW = 1.0 / W;
     for (n = 0; n < t->nopen; n++) {
         const uint32_t idx = t->open[n];
         float *sg = t->seg + (size_t)idx * SS;
-        const int tq = (int)(idx / (uint32_t)W) + t->nv;
-        const int tp = (int)(idx % (uint32_t)W) + t->nu;
+        int64_t r = (int64_t)((double)idx * invW);
+        if (r * W > (int64_t)idx)
+            r--;
+        else if ((r + 1) * W <= (int64_t)idx)
+            r++;
+        const int tq = (int)r + t->nv;
+        const int tp = (int)((int64_t)idx - r * W) + t->nu;
         if (tq >= 0 && tq < TH && tp >= 0 && tp < TW)
             seg_onto(st, t, sg, (size_t)tq * TW + tp, CH);
         else
@@ -457,11 +465,12 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
 
 /* Per intermediate row: the target rows and segment row.  The column
  * offsets and valid ranges only change per slice (vp_stereo_slice). */
-static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
+static inline void vp_stereo_row(vpStereoTargets *st, int row, int su,
+                                 const int NE)
 {
     const int PS = st->channels + 1;
     int e;
-    for (e = 0; e < st->count; e++) {
+    for (e = 0; e < NE; e++) {
         vpEyeTarget *t = &st->t[e];
         const int tq = row + t->rowoff;
         if (tq < 0 || tq >= t->ib->height) {
@@ -491,8 +500,8 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su)
  * when the offset changes.  Nearest: a target pixel that the open
  * segment would make opaque gets that segment now, which makes it opaque
  * (as the exact render would have at that sample) and its links valid. */
-static __attribute__((noinline)) int
-target_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
+static __attribute__((noinline)) void
+seg_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
 {
     float *sg = t->srow + (size_t)p * (st->channels + 1);
     const size_t ti = (size_t)(t->tlnk - t->ib->lnk) + q;
@@ -500,9 +509,30 @@ target_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
         seg_onto(st, t, sg, ti, 1);
     else
         seg_onto(st, t, sg, ti, 3);
+}
+
+static inline int target_close(vpStereoTargets *st, vpEyeTarget *t, int p,
+                               int q)
+{
+    seg_close(st, t, p, q);
     if (t->tlnk[q] == 0)
         return 0;               /* rounding: not opaque after all */
     return opaque_run(t->tlnk, q, t->ib->width);
+}
+
+/* Closing a segment as soon as it would fill its target pixel, rather
+ * than when the scan next reaches the pixel, composites the same values
+ * (nothing reaches the segment or the pixel in between) but lets that
+ * next visit skip the pixel with its neighbours in one run instead of
+ * stopping there.  The caller knows the target pixel takes samples. */
+static inline __attribute__((always_inline)) void
+close_if_full(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
+{
+    const int q = p + t->qoff;
+    const float ta = t->trow[(size_t)q * (CH + 1) + CH];
+    const float sa = t->srow[(size_t)p * (CH + 1) + CH];
+    if (ta + sa * (1.0f - ta) >= st->max_opacity)
+        seg_close(st, t, p, q);
 }
 
 static inline __attribute__((always_inline)) int
@@ -537,7 +567,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
 #define LIN_DELIVER(p)                                                     \
     do {                                                                   \
         int e_;                                                            \
-        for (e_ = 0; e_ < st->count; e_++) {                               \
+        for (e_ = 0; e_ < NEYES; e_++) {                                   \
             vpEyeTarget *tg_ = &st->t[e_];                                  \
             const int q_ = (p) + tg_->qoff;                                 \
             float a_, col_[KCH], *px_, tt_;                                \
@@ -581,6 +611,19 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
         sg_[KCH] += aa_ * st_;                                             \
     } while (0)
 
+/* the same for the left eye's one target, its segment row in a local */
+#define SEG_ADD0(p)                                                        \
+    do {                                                                   \
+        float *sg_ = srow0 + (size_t)(p) * PS;                             \
+        float st_ = 1.0f - sg_[KCH];                                       \
+        if (sg_[KCH] == 0.0f)                                              \
+            st->t[0].open[st->t[0].nopen++] =                              \
+                st->t[0].rowbase + (uint32_t)(p);                          \
+        for (c_ = 0; c_ < KCH; c_++)                                       \
+            sg_[c_] += cc_[c_] * st_;                                      \
+        sg_[KCH] += aa_ * st_;                                             \
+    } while (0)
+
 /* ... to every target that can still take it (target_run also hands a
  * segment that has made its target pixel opaque over to it).  CHECKED:
  * PIXEL_OPAQUE has just run target_run at p, so a target pixel that is
@@ -588,12 +631,14 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
 #define SEG_DELIVER(p, CHECKED)                                            \
     do {                                                                   \
         int e_;                                                            \
-        for (e_ = 0; e_ < st->count; e_++) {                               \
+        for (e_ = 0; e_ < NEYES; e_++) {                                   \
             vpEyeTarget *t_ = &st->t[e_];                                  \
             if ((CHECKED) ? ((p) >= t_->pmin && (p) <= t_->pmax &&         \
                              t_->tlnk[(p) + t_->qoff] == 0)                \
-                          : target_run(st, t_, (p), KCH) == 0)             \
+                          : target_run(st, t_, (p), KCH) == 0) {           \
                 SEG_ADD(t_, (p));                                          \
+                close_if_full(st, t_, (p), KCH);                           \
+            }                                                              \
         }                                                                  \
     } while (0)
 
@@ -601,7 +646,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
  * at p: the shortest of the eyes' runs. */
 static inline __attribute__((always_inline)) int
 skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
-         const int CH)
+         const int CH, const int NE)
 {
     int s = INT_MAX, e;
     if (direct) {
@@ -609,7 +654,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
             return 0;
         s = opaque_run(lnk, p, end);
     }
-    for (e = 0; e < st->count; e++) {
+    for (e = 0; e < NE; e++) {
         const int r = target_run(st, &st->t[e], p, CH);
         if (r == 0)
             return 0;
@@ -623,7 +668,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
  * the run found is kept for OPAQUE_RUN, which always follows */
 #define PIXEL_OPAQUE(p)                                                    \
     ((!direct || lnk[p] != 0) &&                                           \
-     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH)) != 0)
+     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH, NEYES)) != 0)
 #define OPAQUE_RUN(p) skip_s_
 
 /* Nearest.  While the rendered pixel is still taking samples its segment
@@ -637,8 +682,13 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
         RESAMPLE();                                                        \
         if (aa_ > minop) {                                                 \
             if (direct && lnk[p] == 0) {                                   \
-                COMPOSITE_DIRECT(p, (void)0);                              \
-                SEG_ADD(&st->t[0], (p));                                   \
+                int full_ = 0;                                             \
+                COMPOSITE_DIRECT(p, full_ = 1);                            \
+                SEG_ADD0(p);                                               \
+                if (full_ && (p) >= st->t[0].pmin &&                       \
+                    (p) <= st->t[0].pmax &&                                \
+                    st->t[0].tlnk[(p) + st->t[0].qoff] == 0)               \
+                    close_if_full(st, &st->t[0], (p), KCH);                \
             } else {                                                       \
                 SEG_DELIVER(p, CHECKED);                                   \
             }                                                              \
@@ -647,40 +697,90 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define SAMPLE_AND_COMPOSITE(p) SAMPLE_AND_COMPOSITE_X(p, 0)
 #define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE_X(p, 1)
 
-#define KNAME comps_g1
+/* one kernel set per target count: the left eye has one target, the
+ * middle eye two, and a constant count unrolls the per-target loops */
+#define KNAME compsl_g1
 #define KCH 1
 #define KSHADE 0
 #define KSTEREO 1
+#define KEYES 1
 #include "composite_body.h"
 
-#define KNAME comps_gn
+#define KNAME compsl_gn
 #define KCH 1
 #define KSHADE 1
 #define KSTEREO 1
+#define KEYES 1
 #include "composite_body.h"
 
-#define KNAME comps_gp
+#define KNAME compsl_gp
 #define KCH 1
 #define KSHADE 2
 #define KSTEREO 1
+#define KEYES 1
 #include "composite_body.h"
 
-#define KNAME comps_c1
+#define KNAME compsl_c1
 #define KCH 3
 #define KSHADE 0
 #define KSTEREO 1
+#define KEYES 1
 #include "composite_body.h"
 
-#define KNAME comps_cn
+#define KNAME compsl_cn
 #define KCH 3
 #define KSHADE 1
 #define KSTEREO 1
+#define KEYES 1
 #include "composite_body.h"
 
-#define KNAME comps_cp
+#define KNAME compsl_cp
 #define KCH 3
 #define KSHADE 2
 #define KSTEREO 1
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME compsm_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 1
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 1
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 1
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 1
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 1
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 1
+#define KEYES 2
 #include "composite_body.h"
 
 #undef SAMPLE_AND_COMPOSITE
@@ -732,10 +832,14 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define KSTEREO 2
 #include "composite_body.h"
 
-static const vpKernel stereo_kernels[2][3][2] = {
-    { { comps_g1, comps_c1 },
-      { comps_gn, comps_cn },
-      { comps_gp, comps_cp } },
+/* [nearest, one target; nearest, two; linear][shading][gray, rgb] */
+static const vpKernel stereo_kernels[3][3][2] = {
+    { { compsl_g1, compsl_c1 },
+      { compsl_gn, compsl_cn },
+      { compsl_gp, compsl_cp } },
+    { { compsm_g1, compsm_c1 },
+      { compsm_gn, compsm_cn },
+      { compsm_gp, compsm_cp } },
     { { compl_g1, compl_c1 },
       { compl_gn, compl_cn },
       { compl_gp, compl_cp } },
@@ -862,7 +966,9 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
         }
     }
     {
-        const vpKernel kernel = stereo_kernels[st->linear]
+        /* (nearest: one target and a rendered eye, or two and none) */
+        const vpKernel kernel = stereo_kernels[st->linear ? 2
+                                               : st->direct ? 0 : 1]
                                               [vp_kernel_shading(vpc)]
                                               [vpc->color_channels == 3];
         const int n = band_threads(vpc, ka->ib);

@@ -8,6 +8,7 @@
  *   KSTEREO 0: one intermediate image; 1: also re-project onto the
  *           stereo targets of ka->st, nearest; 2: linear (see
  *           vpStereoTargets in composite.c)
+ *   KEYES   (stereo) the number of targets, 1 or 2; 0: st->count
  *   KSHADOW 0 or 1: voxels lit through the shadow buffer of ka->sh
  *           (lookup shading, mono only)
  *
@@ -19,6 +20,12 @@
  * the directly composited image is the same in every specialisation, so
  * the rendered eye of a stereo pair is bit-identical to a mono render.
  */
+
+#ifndef KEYES
+#define KEYES 0
+#endif
+#undef NEYES
+#define NEYES (KEYES ? KEYES : st->count)
 
 /* LOADX(rec, a, c, OPC, SDC, F): opacity and premultiplied, depth-cued
  * colour of one classified voxel record; with shadows each colour entry
@@ -119,7 +126,9 @@ static void KNAME(vpKArgs *ka)
     const int icount = v->icount, jcount = v->jcount, kcount = v->kcount;
     const int W = ib->width, H = ib->height;
     const int PS = KCH + 1;                 /* floats per pixel */
-    const int direct = ka->direct;          /* composite into ib? */
+    /* composite into ib?  Nearest stereo: the left eye (one target) is
+     * rendered, the middle eye (two) is not */
+    const int direct = KSTEREO == 1 ? KEYES == 1 : ka->direct;
     long long ncomp = 0;
     float sdc = 1.0f;                       /* per-slice depth cue */
     int kk;
@@ -189,8 +198,11 @@ static void KNAME(vpKArgs *ka)
                 ((sv + j) / VP_BAND_ROWS) % ka->band_count != ka->band)
                 continue;
 #if KSTEREO
-            int row_ready = 0;      /* targets set up for this row yet? */
             int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */
+            /* (a row that gets here has a voxel: see scan_data above) */
+            vp_stereo_row(st, sv + j, su, NEYES);
+            float *const srow0 = st->t[0].srow;
+            (void)srow0;
 #endif
             for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0.0f;
             if (j > 0) {
@@ -213,14 +225,6 @@ static void KNAME(vpKArgs *ka)
                 n = tl < bl ? tl : bl;
                 if (n > icount - p) n = icount - p;
 
-#if KSTEREO
-                /* many rows are wholly transparent: set the targets up
-                 * only for rows that have a voxel (have_prev implies one) */
-                if (!row_ready && (tnz || bnz)) {
-                    vp_stereo_row(st, sv + j, su);
-                    row_ready = 1;
-                }
-#endif
                 if (!tnz && !bnz) {
                     /* both transparent: only pixel p still sees voxel p-1 */
                     if (have_prev) {
@@ -297,4 +301,5 @@ static void KNAME(vpKArgs *ka)
 #undef KCH
 #undef KSHADE
 #undef KSTEREO
+#undef KEYES
 #undef KSHADOW

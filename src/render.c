@@ -102,21 +102,29 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
     if (vp_depth_cue_table(vpc, len) != VP_OK)
         return;
 
-    for (Q = 0; Q < ib->height; Q++) {
-        float *px = ib->pix + (size_t)Q * ib->width * PS;
-        double d = base + v->depth_dj * Q;
-        for (P = 0; P < ib->width; P++, px += PS, d += v->depth_di) {
-            int idx;
-            float f;
-            if (px[CH] <= 0.0f)
-                continue;
-            /* compare in double: a huge depth/q must not overflow int */
-            idx = d > 0.0 ? (d / q < vpc->dc_table_len - 1
-                                 ? (int)(d / q) : vpc->dc_table_len - 1)
-                          : 0;
-            f = vpc->dc_table[idx];
-            for (ch = 0; ch < CH; ch++)
-                px[ch] *= f;
+    /* most pixels are empty; the table index comes from one multiply */
+    {
+        const double invq = 1.0 / q;
+        const double dx = v->depth_di * invq;
+        const int last = vpc->dc_table_len - 1;
+        const float *tab = vpc->dc_table;
+        for (Q = 0; Q < ib->height; Q++) {
+            float *px = ib->pix + (size_t)Q * ib->width * PS;
+            const double x0 = (base + v->depth_dj * Q) * invq;
+            for (P = 0; P < ib->width; P++, px += PS) {
+                double x;
+                if (px[CH] <= 0.0f)
+                    continue;
+                x = x0 + dx * P;
+                /* compare in double: a huge depth/q must not overflow
+                 * int, and NaN from absurd settings ends at index 0 */
+                {
+                    const int idx = x > 0.0 ? (x < last ? (int)x : last) : 0;
+                    const float f = tab[idx];
+                    for (ch = 0; ch < CH; ch++)
+                        px[ch] *= f;
+                }
+            }
         }
     }
     vpc->timer_us[VPTIMER_DEPTHCUE] += vp_now_us() - t0;
