@@ -74,12 +74,14 @@ EXTRA_DIST += doc/Makefile.inc doc/stereo.md
 # ---------------------------------------------------------------------------
 # Examples (built by "make", not installed).
 #
-# examples/libvpexample.la: the built-in phantom and the .den reader (C).
+# examples/libvpexample.la: the built-in phantom, the .den reader and the
+#                           reference scene set-up (C).
 # examples/libvpimage.la:   image files through OpenImageIO (C++); only the
 #                           programs that write images link it.
 
 noinst_LTLIBRARIES += examples/libvpexample.la
-examples_libvpexample_la_SOURCES = examples/phantom.c examples/phantom.h
+examples_libvpexample_la_SOURCES = examples/phantom.c examples/phantom.h \
+	examples/scene.c examples/scene.h
 examples_libvpexample_la_LIBADD = $(LIBM)
 
 noinst_PROGRAMS += examples/bench_render examples/bench_stereo \

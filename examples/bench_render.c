@@ -25,15 +25,19 @@
  * Usage: bench_render [-n reps] [-csv file] [-w dir] [brainsmall.den]
  *   The volume defaults to $VOLPACK_SHARED/data/brainsmall.den.
  *
- * Side-by-side build (from the top of the source tree):
+ * Side-by-side build (from the top of the source tree; the scene set-up
+ * in scene.c uses only the VolPack 1.0 interface):
  *
  *   # the real VolPack (apt-get install libvolpack1-dev): system header
- *   gcc -O2 examples/bench_render.c -o /tmp/bench_vp -lvolpack -lm
+ *   gcc -O2 examples/bench_render.c examples/scene.c examples/phantom.c \
+ *       -o /tmp/bench_vp -lvolpack -lm
  *   # volpack-stereo (libtool build in the top directory)
- *   gcc -O2 -Iinclude examples/bench_render.c -o /tmp/bench_ours \
- *       .libs/libvolpack.so -Wl,-rpath,$PWD/.libs -lm
+ *   gcc -O2 -Iinclude examples/bench_render.c examples/scene.c \
+ *       examples/phantom.c -o /tmp/bench_ours .libs/libvolpack.so \
+ *       -Wl,-rpath,$PWD/.libs -lm
  *   # or straight from the sources
- *   gcc -std=c11 -O2 -Iinclude -Isrc examples/bench_render.c src/?*.c \
+ *   gcc -std=c11 -O2 -Iinclude -Isrc examples/bench_render.c \
+ *       examples/scene.c examples/phantom.c src/?*.c -lpthread \
  *       -o /tmp/bench_ours -lm
  *
  *   VOLPACK_SHARED=../shared /tmp/bench_vp   -csv /tmp/vp.csv
@@ -43,14 +47,13 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include <errno.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <volpack.h>
+#include "scene.h"
 
 #ifdef VP_STEREO_ANGLE
 #define IMPL_NAME "volpack-stereo"
@@ -58,69 +61,28 @@
 #define IMPL_NAME "volpack-1.0"
 #endif
 
-#define XLEN 128
-#define YLEN 128
-#define ZLEN 84
-#define DEN_HEADER 62
 #define IMG 256
-
-typedef struct {
-    short normal;
-    unsigned char density;
-    unsigned char gradient;
-} Voxel;
 
 static const int yaws[] = { 30, 45, 60, 130, 200, 300 };
 #define NYAWS ((int)(sizeof(yaws) / sizeof(yaws[0])))
 static const double thresholds[] = { 0.95, 1.0 };
 #define NTHR 2
 
-static float density_ramp[256];
-static float gradient_ramp[VP_GRAD_MAX + 1];
-static float shade_table[VP_NORM_MAX + 1];
 static unsigned char image[IMG * IMG];
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof(double), cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-static unsigned long fnv1a(const unsigned char *p, size_t n)
-{
-    unsigned long h = 2166136261UL;
-    size_t i;
-    for (i = 0; i < n; i++) {
-        h ^= p[i];
-        h = (h * 16777619UL) & 0xffffffffUL;
-    }
-    return h;
-}
-
-static void check(vpContext *vpc, vpResult r, const char *what)
+static void check(vpResult r, const char *what)
 {
     if (r != VP_OK) {
         const char *s = vpGetErrorString(r);
         fprintf(stderr, "bench_render: %s failed: %s (%u)\n", what,
                 s ? s : "?", r);
-        (void)vpc;
         exit(1);
     }
 }
-#define CHECK(call) check(vpc, (call), #call)
+#define CHECK(call) check((call), #call)
+/* a scene.c step: the failing call is in scene.step */
+#define SCENE(call) do { vpResult r_ = (call); check(r_, scene.step); } \
+    while (0)
 
 static void usage(void)
 {
@@ -132,51 +94,24 @@ static void usage(void)
 static void print_build(void)
 {
     printf("# the real VolPack (system header and library):\n"
-           "gcc -O2 examples/bench_render.c -o /tmp/bench_vp -lvolpack -lm\n"
+           "gcc -O2 examples/bench_render.c examples/scene.c "
+           "examples/phantom.c -o /tmp/bench_vp -lvolpack -lm\n"
            "# volpack-stereo, libtool build in the top directory:\n"
-           "gcc -O2 -Iinclude examples/bench_render.c -o /tmp/bench_ours "
-           ".libs/libvolpack.so -Wl,-rpath,$PWD/.libs -lm\n"
+           "gcc -O2 -Iinclude examples/bench_render.c examples/scene.c "
+           "examples/phantom.c -o /tmp/bench_ours .libs/libvolpack.so "
+           "-Wl,-rpath,$PWD/.libs -lm\n"
            "# volpack-stereo from the sources:\n"
            "gcc -std=c11 -O2 -Iinclude -Isrc examples/bench_render.c "
-           "src/*.c -o /tmp/bench_ours -lm\n");
-}
-
-static unsigned char *load_den(const char *path)
-{
-    size_t n = (size_t)XLEN * YLEN * ZLEN;
-    unsigned char *d = malloc(n);
-    FILE *fp = fopen(path, "rb");
-
-    if (fp == NULL || d == NULL || fseek(fp, DEN_HEADER, SEEK_SET) != 0 ||
-        fread(d, 1, n, fp) != n) {
-        fprintf(stderr, "bench_render: cannot read %s: %s\n", path,
-                fp == NULL ? strerror(errno) : "short file");
-        exit(1);
-    }
-    fclose(fp);
-    return d;
-}
-
-static void set_model(vpContext *vpc, double yaw)
-{
-    CHECK(vpCurrentMatrix(vpc, VP_MODEL));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpRotate(vpc, VP_Y_AXIS, yaw));
-    CHECK(vpRotate(vpc, VP_X_AXIS, -15.0));
+           "examples/scene.c examples/phantom.c src/*.c -lpthread "
+           "-o /tmp/bench_ours -lm\n");
 }
 
 int main(int argc, char **argv)
 {
-    static int density_x[3] = { 0, 24, 255 };
-    static float density_y[3] = { 0.0f, 1.0f, 1.0f };
-    static int gradient_x[4] = { 0, 5, 20, 221 };
-    static float gradient_y[4] = { 0.0f, 0.0f, 1.0f, 1.0f };
+    static RefScene scene;
     const char *den = NULL, *csv_path = NULL, *img_dir = NULL;
     char den_buf[4096];
     int reps = 31, i, t, y, r;
-    unsigned char *scalars;
-    Voxel *voxels;
-    int nvox = XLEN * YLEN * ZLEN;
     vpContext *vpc;
     FILE *csv = NULL;
     double *times, *all[NTHR];
@@ -200,23 +135,21 @@ int main(int argc, char **argv)
             den = argv[i];
         }
     }
-    if (den == NULL) {
-        const char *sh = getenv("VOLPACK_SHARED");
-        if (sh == NULL || sh[0] == '\0') {
-            fprintf(stderr, "bench_render: give the path of brainsmall.den "
-                    "or set VOLPACK_SHARED\n");
-            return 2;
-        }
-        snprintf(den_buf, sizeof(den_buf), "%s/data/brainsmall.den", sh);
-        den = den_buf;
+    if (den == NULL && (den = ref_default_den(den_buf, sizeof den_buf)) ==
+        NULL) {
+        fprintf(stderr, "bench_render: give the path of brainsmall.den "
+                "or set VOLPACK_SHARED\n");
+        return 2;
     }
 
-    scalars = load_den(den);
-    voxels = calloc((size_t)nvox, sizeof(Voxel));
+    if (ref_load(&scene, den, 0) != 0) {
+        fprintf(stderr, "bench_render: cannot read %s\n", den);
+        return 1;
+    }
     times = malloc(sizeof(double) * (size_t)reps);
     for (t = 0; t < NTHR; t++)
         all[t] = malloc(sizeof(double) * (size_t)reps * NYAWS);
-    if (voxels == NULL || times == NULL || all[0] == NULL || all[1] == NULL) {
+    if (times == NULL || all[0] == NULL || all[1] == NULL) {
         fprintf(stderr, "bench_render: out of memory\n");
         return 1;
     }
@@ -225,59 +158,21 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    /* ---- the reference pipeline ---- */
-    t0 = now_ms();
-    vpc = vpCreateContext();
-    if (vpc == NULL) {
-        fprintf(stderr, "bench_render: vpCreateContext failed\n");
-        return 1;
-    }
-    CHECK(vpSetVolumeSize(vpc, XLEN, YLEN, ZLEN));
-    CHECK(vpSetVoxelSize(vpc, (int)sizeof(Voxel), 3, 2, 2));
-    CHECK(vpSetVoxelField(vpc, 0, (int)sizeof(short),
-                          (int)offsetof(Voxel, normal), VP_NORM_MAX));
-    CHECK(vpSetVoxelField(vpc, 1, 1, (int)offsetof(Voxel, density), 255));
-    CHECK(vpSetVoxelField(vpc, 2, 1, (int)offsetof(Voxel, gradient),
-                          VP_GRAD_MAX));
-    CHECK(vpSetRawVoxels(vpc, voxels, nvox * (int)sizeof(Voxel),
-                         (int)sizeof(Voxel), XLEN * (int)sizeof(Voxel),
-                         XLEN * YLEN * (int)sizeof(Voxel)));
-    CHECK(vpVolumeNormals(vpc, scalars, nvox, 1, 2, 0));
-    CHECK(vpRamp(density_ramp, (int)sizeof(float), 3, density_x, density_y));
-    CHECK(vpSetClassifierTable(vpc, 0, 1, density_ramp,
-                               (int)sizeof(density_ramp)));
-    CHECK(vpRamp(gradient_ramp, (int)sizeof(float), 4, gradient_x,
-                 gradient_y));
-    CHECK(vpSetClassifierTable(vpc, 1, 2, gradient_ramp,
-                               (int)sizeof(gradient_ramp)));
-    CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05));
+    /* ---- the reference pipeline (scene.h), O = 1.0 ---- */
+    t0 = ref_now_ms();
+    SCENE(ref_layout(&scene, 2));
+    vpc = scene.vpc;
+    SCENE(ref_normals(&scene));
+    SCENE(ref_classifier(&scene, 1.0));
     CHECK(vpClassifyVolume(vpc));
-    CHECK(vpSetLookupShader(vpc, 1, 1, 0, shade_table,
-                            (int)sizeof(shade_table), 0, NULL, 0));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES,
-                        0.18, 0.18, 0.18));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES,
-                        0.35, 0.35, 0.35));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES,
-                        0.39, 0.39, 0.39));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
-                        10.0, 0.0, 0.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
-    CHECK(vpEnable(vpc, VP_LIGHT0, 1));
-    CHECK(vpSetDepthCueing(vpc, 1.4, 1.5));
-    CHECK(vpEnable(vpc, VP_DEPTH_CUE, 1));
-    CHECK(vpSeti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
-    CHECK(vpCurrentMatrix(vpc, VP_PROJECT));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpWindow(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
-    CHECK(vpCurrentMatrix(vpc, VP_MODEL));
+    SCENE(ref_shading(&scene));
+    SCENE(ref_view(&scene));
     CHECK(vpSetImage(vpc, image, IMG, IMG, IMG, VP_LUMINANCE));
-    setup_ms = now_ms() - t0;
+    setup_ms = ref_now_ms() - t0;
 
     printf("# %s: brainsmall %dx%dx%d, O = 1.0, %dx%d VP_LUMINANCE, "
            "vpRenderClassifiedVolume, %d reps per yaw after 1 warm-up\n",
-           IMPL_NAME, XLEN, YLEN, ZLEN, IMG, IMG, reps);
+           IMPL_NAME, scene.xlen, scene.ylen, scene.zlen, IMG, IMG, reps);
     printf("# setup (vpVolumeNormals + vpClassifyVolume + state): %.1f ms\n",
            setup_ms);
 #ifdef VP_STEREO_ANGLE
@@ -304,19 +199,19 @@ int main(int argc, char **argv)
             unsigned long sum_img;
             int shade_us = 0;
 
-            set_model(vpc, yaws[y]);
+            SCENE(ref_model(&scene, yaws[y], -15.0));
             vpClearTimer(vpc, VPTIMER_SHADE);
-            t0 = now_ms();
+            t0 = ref_now_ms();
             CHECK(vpShadeTable(vpc));
-            shade_ms = now_ms() - t0;
+            shade_ms = ref_now_ms() - t0;
             vpGetTimer(vpc, VPTIMER_SHADE, &shade_us);
             CHECK(vpRenderClassifiedVolume(vpc));       /* warm-up */
             for (i = 1; i < 5; i++)
                 vpClearTimer(vpc, timer_ids[i]);
             for (r = 0; r < reps; r++) {
-                t0 = now_ms();
+                t0 = ref_now_ms();
                 CHECK(vpRenderClassifiedVolume(vpc));
-                times[r] = now_ms() - t0;
+                times[r] = ref_now_ms() - t0;
                 all[t][y * reps + r] = times[r];
                 sum += times[r];
                 if (times[r] < mn)
@@ -329,9 +224,9 @@ int main(int argc, char **argv)
                 vpGetTimer(vpc, timer_ids[i], &us);
                 timer_avg[i] = (double)us / reps;
             }
-            md = median(times, reps);
+            md = ref_median(times, reps);
             med[t][y] = md;
-            sum_img = fnv1a(image, sizeof(image));
+            sum_img = ref_fnv1a(image, sizeof(image));
 #ifdef VP_STEREO_ANGLE
             printf("%-5.2f %4d %9.3f %9.3f %9.3f %9.3f  %9.0f %9.1f %9.1f "
                    "%9.1f %9.1f  %08lx\n", thresholds[t], yaws[y], md, mn,
@@ -375,7 +270,7 @@ int main(int argc, char **argv)
     printf("# summary (%s): median ms/frame over all %d yaws x %d reps\n",
            IMPL_NAME, NYAWS, reps);
     for (t = 0; t < NTHR; t++) {
-        double mm = median(all[t], reps * NYAWS);
+        double mm = ref_median(all[t], reps * NYAWS);
         double worst = 0;
         for (y = 0; y < NYAWS; y++)
             if (med[t][y] > worst)
@@ -389,9 +284,7 @@ int main(int argc, char **argv)
 
     if (csv != NULL)
         fclose(csv);
-    vpDestroyContext(vpc);
-    free(voxels);
-    free(scalars);
+    ref_free(&scene);
     free(times);
     free(all[0]);
     free(all[1]);

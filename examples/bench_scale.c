@@ -25,7 +25,9 @@
  *  5. 512^3: classification and render in child processes, one per
  *     configuration, with the child's peak RSS (getrusage ru_maxrss):
  *     ours with a Z-axis view (one run-length copy), ours with an X-axis
- *     view (a second copy), ours on 2 threads, and VolPack.
+ *     view (the X copy is transposed from the Z copy, which is then freed:
+ *     two copies only while transposing, so the peak holds both), ours on
+ *     2 threads, and VolPack.
  * Results go to bench_scale.csv and bench_scale.svg (render time against
  * voxel count, log-log) in the current directory unless -csv / -svg say
  * otherwise.

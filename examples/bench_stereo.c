@@ -43,6 +43,7 @@
 
 #include "bench_metrics.h"
 #include "phantom.h"
+#include "scene.h"
 
 #define IMG 256
 #define NOPAC 2
@@ -55,12 +56,6 @@
 #define S_RIGHT (NPAIR + 1)
 #define YAW_SPLIT 45
 #define MAX_TRIES 5             /* per timed render, see render_slot */
-
-typedef struct {
-    short normal;
-    unsigned char density;
-    unsigned char gradient;
-} Voxel;
 
 static const double opacities[NOPAC] = { 1.0, 0.2 };
 static const double angles[NANG] = { 1.0, 2.0 };
@@ -97,14 +92,13 @@ typedef struct {
     double num[NPAIR][NNUM];
 } Cfg;
 
+static RefScene scene;            /* the reference pipeline (scene.h) */
 static vpContext *vpc;
 static int verbose;
 static long nrender, nrepeat, nstill;   /* render_slot's statistics */
 static unsigned char img_l[IMG * IMG], img_r[IMG * IMG];
 static unsigned char ref_l[IMG * IMG], ref_r[IMG * IMG];
 static unsigned char one_l[IMG * IMG], one_r[IMG * IMG];
-static float density_ramp[256], gradient_ramp[VP_GRAD_MAX + 1];
-static float shade_table[VP_NORM_MAX + 1];
 
 static double now_ms_clock(clockid_t id)
 {
@@ -158,6 +152,10 @@ static int failed_call(vpResult r, const char *what)
 }
 /* setup calls: a failure ends the program (cleanly) */
 #define CHECK(call) do { if (failed_call((call), #call)) exit(1); } while (0)
+/* a scene.c step: the failing call is in scene.step */
+#define SCENE(call) \
+    do { vpResult r_ = (call); if (failed_call(r_, scene.step)) exit(1); } \
+    while (0)
 
 static void usage(void)
 {
@@ -168,10 +166,7 @@ static void usage(void)
 
 static void set_model(int yaw)
 {
-    CHECK(vpCurrentMatrix(vpc, VP_MODEL));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpRotate(vpc, VP_Y_AXIS, (double)yaw));
-    CHECK(vpRotate(vpc, VP_X_AXIS, -15.0));
+    SCENE(ref_model(&scene, (double)yaw, -15.0));
     CHECK(vpShadeTable(vpc));
 }
 
@@ -596,18 +591,10 @@ static int write_svg(const char *path, double pt[NOPAC][NANG][NPAIR][2],
 
 int main(int argc, char **argv)
 {
-    static int density_x[3] = { 0, 24, 255 };
-    static float density_y[3] = { 0.0f, 1.0f, 1.0f };
-    static int gradient_x[4] = { 0, 5, 20, 221 };
-    static float gradient_y[4] = { 0.0f, 0.0f, 1.0f, 1.0f };
-    static const struct { int prop; double v; } material[3] = {
-        { VP_AMBIENT, 0.18 }, { VP_DIFFUSE, 0.35 }, { VP_SPECULAR, 0.39 } };
     const char *den = NULL, *csv_path = "bench_stereo.csv";
     const char *svg_path = "bench_stereo.svg", *vol = "brainsmall";
     char den_buf[4096];
-    int reps = 21, i, o, a, y, s, r, k, xl, yl, zl, nvox;
-    unsigned char *scalars;
-    Voxel *voxels;
+    int reps = 21, i, o, a, y, s, r, k;
     Cfg cfg[NCFG];
     double pt[NOPAC][NANG][NPAIR][2];
     double copy[NOPAC][NANG], t0;
@@ -633,26 +620,21 @@ int main(int argc, char **argv)
             den = argv[i];
         }
     }
-    if (den == NULL) {
-        snprintf(den_buf, sizeof(den_buf), "%s/data/brainsmall.den",
-                 getenv("VOLPACK_SHARED") ? getenv("VOLPACK_SHARED") : "");
-        den = den_buf;
-    }
-    if ((scalars = den_load(den, &xl, &yl, &zl)) == NULL) {
+    if (den == NULL)
+        den = ref_default_den(den_buf, sizeof(den_buf));
+    if (den == NULL || ref_load(&scene, den, 0) != 0) {
         printf("# NOTE: cannot read %s (VOLPACK_SHARED %s): using the "
-               "built-in phantom, not brainsmall\n", den,
+               "built-in phantom, not brainsmall\n",
+               den != NULL ? den : "/data/brainsmall.den",
                getenv("VOLPACK_SHARED") ? "is set" : "is not set");
-        scalars = phantom_make(PHANTOM_DEFAULT_SIZE, &xl, &yl, &zl);
         vol = "phantom";
-        if (scalars == NULL) {
+        if (ref_load(&scene, NULL, PHANTOM_DEFAULT_SIZE) != 0) {
             fprintf(stderr, "bench_stereo: out of memory\n");
             return 1;
         }
     }
-    nvox = xl * yl * zl;
-    voxels = calloc((size_t)nvox, sizeof(Voxel));
     block = malloc(sizeof(Sample) * (size_t)reps * NCFG * NSLOT);
-    if (voxels == NULL || block == NULL) {
+    if (block == NULL) {
         fprintf(stderr, "bench_stereo: out of memory\n");
         return 1;
     }
@@ -662,46 +644,12 @@ int main(int argc, char **argv)
     }
     fputs(csv_header, csv);
 
-    /* ---- the reference pipeline (bench_render.c) ---- */
-    if ((vpc = vpCreateContext()) == NULL) {
-        fprintf(stderr, "bench_stereo: vpCreateContext failed\n");
-        return 1;
-    }
-    CHECK(vpSetVolumeSize(vpc, xl, yl, zl));
-    CHECK(vpSetVoxelSize(vpc, (int)sizeof(Voxel), 3, 2, 2));
-    CHECK(vpSetVoxelField(vpc, 0, (int)sizeof(short),
-                          (int)offsetof(Voxel, normal), VP_NORM_MAX));
-    CHECK(vpSetVoxelField(vpc, 1, 1, (int)offsetof(Voxel, density), 255));
-    CHECK(vpSetVoxelField(vpc, 2, 1, (int)offsetof(Voxel, gradient),
-                          VP_GRAD_MAX));
-    CHECK(vpSetRawVoxels(vpc, voxels, nvox * (int)sizeof(Voxel),
-                         (int)sizeof(Voxel), xl * (int)sizeof(Voxel),
-                         xl * yl * (int)sizeof(Voxel)));
-    CHECK(vpVolumeNormals(vpc, scalars, nvox, 1, 2, 0));
-    CHECK(vpSetClassifierTable(vpc, 0, 1, density_ramp,
-                               (int)sizeof(density_ramp)));
-    CHECK(vpRamp(gradient_ramp, (int)sizeof(float), 4, gradient_x,
-                 gradient_y));
-    CHECK(vpSetClassifierTable(vpc, 1, 2, gradient_ramp,
-                               (int)sizeof(gradient_ramp)));
-    CHECK(vpSetLookupShader(vpc, 1, 1, 0, shade_table,
-                            (int)sizeof(shade_table), 0, NULL, 0));
-    for (i = 0; i < 3; i++)
-        CHECK(vpSetMaterial(vpc, VP_MATERIAL0, material[i].prop,
-                            VP_BOTH_SIDES, material[i].v, material[i].v,
-                            material[i].v));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
-                        10.0, 0.0, 0.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
-    CHECK(vpEnable(vpc, VP_LIGHT0, 1));
-    CHECK(vpSetDepthCueing(vpc, 1.4, 1.5));
-    CHECK(vpEnable(vpc, VP_DEPTH_CUE, 1));
-    CHECK(vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.95));
-    CHECK(vpSeti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
-    CHECK(vpCurrentMatrix(vpc, VP_PROJECT));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpWindow(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
+    /* ---- the reference pipeline (scene.h); classified per O below ---- */
+    SCENE(ref_layout(&scene, 2));
+    vpc = scene.vpc;
+    SCENE(ref_normals(&scene));
+    SCENE(ref_shading(&scene));
+    SCENE(ref_view(&scene));
     CHECK(vpSetImage(vpc, one_l, IMG, IMG, IMG, VP_LUMINANCE));
 
     printf("# bench_stereo: %s %dx%dx%d, %dx%d VP_LUMINANCE, "
@@ -709,14 +657,12 @@ int main(int argc, char **argv)
            "configurations interleaved\n# times in ms (medians), V = 1 - "
            "(Tpair - Tleft)/Tright, Vnw without warp time, Vcpu from CPU "
            "time; ok%% = share of samples not switched out; quality vs "
-           "VP_STEREO_SEPARATE\n", vol, xl, yl, zl, IMG, IMG, reps);
+           "VP_STEREO_SEPARATE\n", vol, scene.xlen, scene.ylen, scene.zlen,
+           IMG, IMG, reps);
 
     for (o = 0; o < NOPAC; o++) {
         double op = opacities[o];
-        density_y[1] = density_y[2] = (float)op;
-        CHECK(vpRamp(density_ramp, (int)sizeof(float), 3, density_x,
-                     density_y));
-        CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * op));
+        SCENE(ref_classifier(&scene, op));
         t0 = now_ms_clock(CLOCK_MONOTONIC);
         CHECK(vpClassifyVolume(vpc));
         printf("\n# O = %.1f (min voxel opacity %.3f): vpClassifyVolume "
@@ -773,9 +719,7 @@ int main(int argc, char **argv)
         i = 1;
     }
     printf("\n# wrote %s and %s\n", csv_path, svg_path);
-    vpDestroyContext(vpc);
-    free(voxels);
-    free(scalars);
+    ref_free(&scene);
     free(block);
     return i;
 }

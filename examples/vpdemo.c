@@ -30,18 +30,8 @@
 
 #include "volpack.h"
 #include "phantom.h"
+#include "scene.h"
 #include "vp_image.h"
-
-/* the voxel of VolPack's example programs */
-typedef struct {
-    short normal;
-    unsigned char density;
-    unsigned char gradient;
-} Voxel;
-
-#define NORMAL_FIELD   0
-#define DENSITY_FIELD  1
-#define GRADIENT_FIELD 2
 
 typedef struct {
     const char *out;
@@ -49,16 +39,6 @@ typedef struct {
     double yaw, pitch, opacity, angle;
     int n, size, frames, stereo;
 } Options;
-
-typedef struct {
-    vpContext *vpc;
-    Voxel *voxels;
-    unsigned char *scalars;
-    int xlen, ylen, zlen;
-    float density_ramp[VP_SCALAR_MAX + 1];
-    float gradient_ramp[VP_GRAD_MAX + 1];
-    float shade_table[VP_NORM_MAX + 1];
-} Scene;
 
 static void usage(FILE *f)
 {
@@ -75,25 +55,6 @@ static void usage(FILE *f)
         "  -angle DEG    stereo angle between the eyes (default 2)\n"
         "  -h            this help\n",
         PHANTOM_DEFAULT_SIZE);
-}
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof(*v), cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 static int parse_double(const char *s, double *out)
@@ -213,105 +174,50 @@ static int failed(vpResult r, const char *what)
 }
 
 #define CHECK(call) do { if (failed((call), #call)) return -1; } while (0)
+/* a scene.c step: the failing call is in s->step */
+#define SCENE(call) \
+    do { vpResult r_ = (call); if (failed(r_, s->step)) return -1; } \
+    while (0)
 
-/* Builds the context, the classified volume and the shading table. */
-static int scene_setup(Scene *s, const Options *o)
+/* Builds the context, the classified volume and the shading table: the
+ * reference scene of scene.h with opacity o->opacity and the view of o. */
+static int scene_setup(RefScene *s, const Options *o)
 {
-    int density_x[] = { 0, 24, 255 };
-    float density_y[] = { 0.0f, (float)o->opacity, (float)o->opacity };
-    int gradient_x[] = { 0, 5, 20, 221 };
-    float gradient_y[] = { 0.0f, 0.0f, 1.0f, 1.0f };
-    size_t count = (size_t)s->xlen * (size_t)s->ylen * (size_t)s->zlen;
     double t0;
     vpContext *vpc;
 
-    s->voxels = malloc(count * sizeof(Voxel));
-    if (s->voxels == NULL) {
-        fprintf(stderr, "vpdemo: out of memory\n");
-        return -1;
-    }
     vpc = s->vpc = vpCreateContext();
     if (vpc == NULL) {
         fprintf(stderr, "vpdemo: vpCreateContext failed\n");
         return -1;
     }
-
-    /* the volume and its voxel layout */
-    CHECK(vpSetVolumeSize(vpc, s->xlen, s->ylen, s->zlen));
-    CHECK(vpSetVoxelSize(vpc, (int)sizeof(Voxel), 3, 1, 2));
-    CHECK(vpSetVoxelField(vpc, NORMAL_FIELD, (int)sizeof(short),
-                          (int)offsetof(Voxel, normal), VP_NORM_MAX));
-    CHECK(vpSetVoxelField(vpc, DENSITY_FIELD, 1,
-                          (int)offsetof(Voxel, density), VP_SCALAR_MAX));
-    CHECK(vpSetVoxelField(vpc, GRADIENT_FIELD, 1,
-                          (int)offsetof(Voxel, gradient), VP_GRAD_MAX));
-    CHECK(vpSetRawVoxels(vpc, s->voxels, (int)(count * sizeof(Voxel)),
-                         (int)sizeof(Voxel), (int)sizeof(Voxel) * s->xlen,
-                         (int)sizeof(Voxel) * s->xlen * s->ylen));
     if (isatty(STDERR_FILENO))
         CHECK(vpSetCallback(vpc, VP_STATUS_FUNC, (void *)progress_bar));
     CHECK(vpSetClientData(vpc, (void *)"normals"));
-    t0 = now_ms();
-    CHECK(vpVolumeNormals(vpc, s->scalars, (int)count, DENSITY_FIELD,
-                          GRADIENT_FIELD, NORMAL_FIELD));
-    printf("normals:  %.1f ms\n", now_ms() - t0);
+
+    /* the volume and its voxel layout (one shade field: the normal) */
+    SCENE(ref_layout(s, 1));
+    t0 = ref_now_ms();
+    SCENE(ref_normals(s));
+    printf("normals:  %.1f ms\n", ref_now_ms() - t0);
 
     /* classification: opacity = density ramp * gradient ramp */
-    CHECK(vpRamp(s->density_ramp, (int)sizeof(float), 3, density_x,
-                 density_y));
-    CHECK(vpRamp(s->gradient_ramp, (int)sizeof(float), 4, gradient_x,
-                 gradient_y));
-    CHECK(vpSetClassifierTable(vpc, 0, DENSITY_FIELD, s->density_ramp,
-                               (int)sizeof(s->density_ramp)));
-    CHECK(vpSetClassifierTable(vpc, 1, GRADIENT_FIELD, s->gradient_ramp,
-                               (int)sizeof(s->gradient_ramp)));
-    CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * o->opacity));
+    SCENE(ref_classifier(s, o->opacity));
     CHECK(vpSetClientData(vpc, (void *)"classify"));
-    t0 = now_ms();
+    t0 = ref_now_ms();
     CHECK(vpClassifyVolume(vpc));
-    printf("classify: %.1f ms\n", now_ms() - t0);
+    printf("classify: %.1f ms\n", ref_now_ms() - t0);
     CHECK(vpSetClientData(vpc, (void *)"render"));
 
-    /* shading: one material, light 0, depth cueing; the light is set
-     * while MODEL is still the identity */
-    CHECK(vpSetLookupShader(vpc, 1, 1, NORMAL_FIELD, s->shade_table,
-                            (int)sizeof(s->shade_table), 0, NULL, 0));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES,
-                        0.18, 0.18, 0.18));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES,
-                        0.35, 0.35, 0.35));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES,
-                        0.39, 0.39, 0.39));
-    CHECK(vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
-                        10.0, 0.0, 0.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
-    CHECK(vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
-    CHECK(vpEnable(vpc, VP_LIGHT0, 1));
-    CHECK(vpSetDepthCueing(vpc, 1.4, 1.5));
-    CHECK(vpEnable(vpc, VP_DEPTH_CUE, 1));
-    CHECK(vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.95));
-
-    /* the view */
-    CHECK(vpSeti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
-    CHECK(vpCurrentMatrix(vpc, VP_PROJECT));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpWindow(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
+    /* shading and the view; the light is set while MODEL is still the
+     * identity */
+    SCENE(ref_shading(s));
+    SCENE(ref_view(s));
     CHECK(vpCurrentMatrix(vpc, VP_VIEW));
     CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpCurrentMatrix(vpc, VP_MODEL));
-    CHECK(vpIdentityMatrix(vpc));
-    CHECK(vpRotate(vpc, VP_Y_AXIS, o->yaw));
-    CHECK(vpRotate(vpc, VP_X_AXIS, o->pitch));
+    SCENE(ref_model(s, o->yaw, o->pitch));
     CHECK(vpShadeTable(vpc));
     return 0;
-}
-
-static void scene_free(Scene *s)
-{
-    if (s->vpc)
-        vpDestroyContext(s->vpc);
-    free(s->voxels);
-    free(s->scalars);
 }
 
 static int write_image(const char *path, int w, int h, int channels,
@@ -328,7 +234,7 @@ static int write_image(const char *path, int w, int h, int channels,
 }
 
 /* Times frames renders of the mono image (after one warm-up). */
-static int render_mono(Scene *s, const Options *o, double *ms)
+static int render_mono(RefScene *s, const Options *o, double *ms)
 {
     double *t = malloc((size_t)o->frames * sizeof(double));
     double t0, first;
@@ -337,22 +243,22 @@ static int render_mono(Scene *s, const Options *o, double *ms)
         fprintf(stderr, "vpdemo: out of memory\n");
         return -1;
     }
-    t0 = now_ms();
+    t0 = ref_now_ms();
     if (failed(vpRenderClassifiedVolume(s->vpc), "vpRenderClassifiedVolume")) {
         free(t);
         return -1;
     }
-    first = now_ms() - t0;
+    first = ref_now_ms() - t0;
     for (f = 0; f < o->frames; f++) {
-        t0 = now_ms();
+        t0 = ref_now_ms();
         if (failed(vpRenderClassifiedVolume(s->vpc),
                    "vpRenderClassifiedVolume")) {
             free(t);
             return -1;
         }
-        t[f] = now_ms() - t0;
+        t[f] = ref_now_ms() - t0;
     }
-    *ms = median(t, o->frames);
+    *ms = ref_median(t, o->frames);
     printf("mono:     %.3f ms/frame (median of %d; first frame %.3f ms)\n",
            *ms, o->frames, first);
     free(t);
@@ -394,7 +300,7 @@ static int write_suffixed(const char *out, const char *suffix, int w, int h,
     return r;
 }
 
-static int render_stereo(Scene *s, const Options *o, double mono_ms)
+static int render_stereo(RefScene *s, const Options *o, double mono_ms)
 {
     int w = o->size, h = o->size, f, rc = -1;
     size_t npix = (size_t)w * (size_t)h;
@@ -413,17 +319,17 @@ static int render_stereo(Scene *s, const Options *o, double mono_ms)
     if (failed(vpSetd(s->vpc, VP_STEREO_ANGLE, o->angle),
                "vpSetd(VP_STEREO_ANGLE)"))
         goto done;
-    t0 = now_ms();
+    t0 = ref_now_ms();
     if (failed(vpRenderStereo(s->vpc, left, right), "vpRenderStereo"))
         goto done;
-    first = now_ms() - t0;
+    first = ref_now_ms() - t0;
     for (f = 0; f < o->frames; f++) {
-        t0 = now_ms();
+        t0 = ref_now_ms();
         if (failed(vpRenderStereo(s->vpc, left, right), "vpRenderStereo"))
             goto done;
-        t[f] = now_ms() - t0;
+        t[f] = ref_now_ms() - t0;
     }
-    ms = median(t, o->frames);
+    ms = ref_median(t, o->frames);
     printf("stereo:   %.3f ms/pair (median of %d; first pair %.3f ms), "
            "%.2fx one mono frame, angle %g deg\n",
            ms, o->frames, first, mono_ms > 0.0 ? ms / mono_ms : 0.0,
@@ -448,13 +354,13 @@ static int render_stereo(Scene *s, const Options *o, double mono_ms)
                 vpSetImage(s->vpc, eye == 0 ? left : right, w, h, w,
                            VP_LUMINANCE);
                 for (f = 0; f < o->frames; f++) {
-                    t0 = now_ms();
+                    t0 = ref_now_ms();
                     if (failed(vpRenderClassifiedVolume(s->vpc),
                                "vpRenderClassifiedVolume"))
                         goto done;
-                    t[f] = now_ms() - t0;
+                    t[f] = ref_now_ms() - t0;
                 }
-                te[eye] = median(t, o->frames);
+                te[eye] = ref_median(t, o->frames);
                 vpSetMatrix(s->vpc, view);
             }
             vpSeti(s->vpc, VP_CONCAT_MODE, concat);
@@ -504,7 +410,7 @@ done:
 int main(int argc, char **argv)
 {
     Options o;
-    Scene s;
+    RefScene s;
     unsigned char *image = NULL;
     double mono_ms = 0.0;
     int rc = 1;
@@ -515,16 +421,14 @@ int main(int argc, char **argv)
         return 1;
 
     if (o.den) {
-        s.scalars = den_load(o.den, &s.xlen, &s.ylen, &s.zlen);
-        if (s.scalars == NULL) {
+        if (ref_load(&s, o.den, 0) != 0) {
             fprintf(stderr, "vpdemo: cannot read %s as a .den volume\n",
                     o.den);
             return 1;
         }
         printf("volume:   %s, %dx%dx%d\n", o.den, s.xlen, s.ylen, s.zlen);
     } else {
-        s.scalars = phantom_make(o.n, &s.xlen, &s.ylen, &s.zlen);
-        if (s.scalars == NULL) {
+        if (ref_load(&s, NULL, o.n) != 0) {
             fprintf(stderr, "vpdemo: cannot make a %d^3 phantom\n", o.n);
             return 1;
         }
@@ -561,7 +465,7 @@ int main(int argc, char **argv)
     }
     rc = 0;
 done:
-    scene_free(&s);
+    ref_free(&s);
     free(image);
     return rc;
 }

@@ -356,6 +356,9 @@ static void build_finish(vpContext *vpc, vpClassified *cv)
 
     z->scan_run[scans] = z->num_runs;
     z->scan_data[scans] = z->num_voxels;
+    /* Classification makes the Z copy whatever the view; a render along
+     * another axis then frees it (vp_rle_axis) unless something used it. */
+    cv->unused[VP_Z_AXIS] = 1;
     /* A failed shrink only wastes memory, so it is not an error. */
     p = vp_realloc(vpc, z->runs, z->num_runs, "RLE runs");
     if (p != NULL) {

@@ -4,7 +4,9 @@
  * Classification writes only the Z copy.  A render needs the copy of its
  * principal axis alone, so the X and Y copies are made on first request by
  * a streaming transpose of an existing copy, and most scenes never pay for
- * all three.
+ * all three.  The Z copy stays marked unused until something asks for it;
+ * an unused copy is freed as soon as another one has been made from it,
+ * so a scene seen only along X or Y keeps one copy, not two.
  */
 #include <string.h>
 
@@ -303,11 +305,14 @@ vpRLE *vp_rle_axis(vpContext *vpc, int axis, vpResult *err)
         return NULL;
     }
     if (cv->axis[axis] != NULL) {
+        /* A returned copy may be held by the caller (a stereo pair holds
+         * two), so it is never freed from here on. */
+        cv->unused[axis] = 0;
         *err = VP_OK;
         return cv->axis[axis];
     }
-    /* Classification always leaves a Z copy; a loaded file may hold only
-     * some copies, and any one of them can produce the others. */
+    /* Classification leaves a Z copy; a loaded file may hold only some
+     * copies, and any one of them can produce the others. */
     for (int a = VP_Z_AXIS; a >= VP_X_AXIS; a--)
         if (cv->axis[a] != NULL) {
             src = a;
@@ -322,7 +327,15 @@ vpRLE *vp_rle_axis(vpContext *vpc, int axis, vpResult *err)
         return NULL;
     }
     cv->axis[axis] = transpose(vpc, cv, src, axis, err);
-    if (cv->axis[axis] != NULL)
-        *err = VP_OK;
+    if (cv->axis[axis] == NULL)
+        return NULL;
+    /* The source was never handed out, so no caller holds it, and it can
+     * be made again (transposes are exact) if asked for later. */
+    if (cv->unused[src]) {
+        vp_rle_free(vpc, cv->axis[src]);
+        cv->axis[src] = NULL;
+        cv->unused[src] = 0;
+    }
+    *err = VP_OK;
     return cv->axis[axis];
 }

@@ -61,6 +61,9 @@ typedef struct {
     int rle_bpv;
     double min_opacity;          /* the threshold it was classified with */
     vpRLE *axis[3];              /* indexed by VP_X_AXIS..VP_Z_AXIS */
+    /* 1: copy made by classification that nothing has used yet; freed
+     * once another copy has been made from it (rle.c) */
+    unsigned char unused[3];
     /* incremental construction through vpClassifyScanline */
     int next_scanline;           /* 0..ylen*zlen */
     size_t runs_cap, data_cap;

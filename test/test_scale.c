@@ -26,6 +26,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "volpack.h"
 #include "vp_internal.h"
 #include "testutil.h"
@@ -682,6 +683,178 @@ static void test_one_copy_per_axis(void **state)
     vol_free(&v);
 }
 
+/* The run-length copies' live bytes, from the allocation callbacks. */
+typedef struct {
+    void *p;
+    size_t n;
+} Alloc;
+static Alloc rle_allocs[64];
+static size_t rle_nallocs;
+static long long rle_live;
+
+static int rle_use(const char *use)
+{
+    static const char *const uses[] = { "vpRLE", "scan_run", "scan_data",
+                                        "RLE runs", "RLE data" };
+    for (size_t i = 0; i < sizeof uses / sizeof uses[0]; i++)
+        if (strcmp(use, uses[i]) == 0)
+            return 1;
+    return 0;
+}
+
+static void rle_log_alloc(void *p, int size, char *use, int line,
+                          char *file, void *client)
+{
+    (void)line;
+    (void)file;
+    (void)client;
+    if (!rle_use(use))
+        return;
+    assert_true(rle_nallocs < sizeof rle_allocs / sizeof rle_allocs[0]);
+    rle_allocs[rle_nallocs].p = p;
+    rle_allocs[rle_nallocs++].n = (size_t)size;
+    rle_live += size;
+}
+
+static void rle_log_free(void *p, void *client)
+{
+    (void)client;
+    for (size_t i = 0; i < rle_nallocs; i++)
+        if (rle_allocs[i].p == p) {
+            rle_live -= (long long)rle_allocs[i].n;
+            rle_allocs[i] = rle_allocs[--rle_nallocs];
+            return;
+        }
+}
+
+static void render_yaw(vpContext *vpc, double yaw, unsigned char *image,
+                       int want_axis)
+{
+    int axis;
+    assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
+    assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
+    assert_int_equal(vpRotate(vpc, VP_Y_AXIS, yaw), VP_OK);
+    assert_int_equal(vpSetImage(vpc, image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+    assert_int_equal(vpGeti(vpc, VP_VIEW_AXIS, &axis), VP_OK);
+    assert_int_equal(axis, want_axis);
+}
+
+static void copy_sizes(vpContext *vpc, int s[3])
+{
+    assert_int_equal(vpGeti(vpc, VP_VIEW_X_SIZE, &s[0]), VP_OK);
+    assert_int_equal(vpGeti(vpc, VP_VIEW_Y_SIZE, &s[1]), VP_OK);
+    assert_int_equal(vpGeti(vpc, VP_VIEW_Z_SIZE, &s[2]), VP_OK);
+}
+
+/* The whole .cv file the context writes (malloc'd, *n bytes). */
+static unsigned char *store_cv(vpContext *vpc, long *n)
+{
+    FILE *f = tmpfile();
+    unsigned char *buf;
+
+    assert_non_null(f);
+    assert_int_equal(vpStoreClassifiedVolume(vpc, fileno(f)), VP_OK);
+    *n = lseek(fileno(f), 0, SEEK_END);
+    assert_true(*n > 0);
+    buf = malloc((size_t)*n);
+    assert_non_null(buf);
+    assert_int_equal(pread(fileno(f), buf, (size_t)*n, 0), *n);
+    fclose(f);
+    return buf;
+}
+
+/* Seen only along X, a classified volume holds the X copy alone: the
+ * unused Z copy classification made is freed once X has been made from
+ * it.  Turning back to Z rebuilds it byte for byte, and every image and
+ * the stored file are those of a context that kept both copies. */
+static void test_x_only_one_copy(void **state)
+{
+    Vol a, b, c;
+    static float shade[VP_NORM_MAX + 1];
+    static unsigned char ax[64 * 64], az[64 * 64], bx[64 * 64],
+        bz[64 * 64];
+    int sa[3], sb[3];
+    vpRLE *zref;
+    unsigned char *fb, *fc;
+    long nb, nc;
+
+    (void)state;
+    for (int i = 0; i <= VP_NORM_MAX; i++)
+        shade[i] = (float)(i % 251);
+    vol_random(&a, 30, 26, 22, 0, 33u);
+    vol_random(&b, 30, 26, 22, 0, 33u);
+    vol_random(&c, 30, 26, 22, 0, 33u);
+    rle_nallocs = 0;
+    rle_live = 0;
+    assert_int_equal(vpSetCallback(a.vpc, VP_LOG_ALLOC_FUNC,
+                                   (void *)rle_log_alloc), VP_OK);
+    assert_int_equal(vpSetCallback(a.vpc, VP_LOG_FREE_FUNC,
+                                   (void *)rle_log_free), VP_OK);
+    for (Vol *v = &a; v != NULL; v = v == &a ? &b : v == &b ? &c : NULL) {
+        assert_int_equal(vpClassifyVolume(v->vpc), VP_OK);
+        assert_int_equal(vpSetLookupShader(v->vpc, 1, 1, 0, shade,
+                                           sizeof shade, 0, NULL, 0), VP_OK);
+    }
+    zref = rle_clone(zcopy(b.vpc), 4);
+
+    /* b: along Z, then X; both copies stay */
+    render_yaw(b.vpc, 20.0, bz, VP_Z_AXIS);
+    render_yaw(b.vpc, 80.0, bx, VP_X_AXIS);
+    copy_sizes(b.vpc, sb);
+    assert_true(sb[0] > 0 && sb[1] == 0 && sb[2] > 0);
+
+    /* a: along X only; one copy, and nothing else of the kind lives */
+    for (int r = 0; r < 2; r++) {
+        render_yaw(a.vpc, 80.0, ax, VP_X_AXIS);
+        copy_sizes(a.vpc, sa);
+        assert_int_equal(sa[0], sb[0]);
+        assert_int_equal(sa[1], 0);
+        assert_int_equal(sa[2], 0);
+        assert_null(a.vpc->cv->axis[VP_Z_AXIS]);
+        assert_int_equal(rle_live, sa[0]);
+        assert_memory_equal(ax, bx, sizeof ax);
+    }
+    /* back to Z: the same copy, the same image; now both are in use */
+    render_yaw(a.vpc, 20.0, az, VP_Z_AXIS);
+    assert_memory_equal(az, bz, sizeof az);
+    assert_rle_equal(zcopy(a.vpc), zref, 4);
+    copy_sizes(a.vpc, sa);
+    assert_int_equal(sa[2], sb[2]);
+    assert_int_equal(rle_live, (long long)sa[0] + sa[2]);
+    render_yaw(a.vpc, 80.0, ax, VP_X_AXIS);
+    assert_memory_equal(ax, bx, sizeof ax);
+    assert_int_equal(rle_live, (long long)sa[0] + sa[2]);
+
+    /* c, never rendered, stores the file b (both copies used) stores */
+    fb = store_cv(b.vpc, &nb);
+    fc = store_cv(c.vpc, &nc);
+    assert_int_equal(nb, nc);
+    assert_memory_equal(fb, fc, (size_t)nb);
+    free(fb);
+    free(fc);
+    /* with Z disabled the Z copy goes the same way, and comes back when
+     * Z is enabled again */
+    assert_int_equal(vpEnable(c.vpc, VP_VIEW_Z_AXIS, 0), VP_OK);
+    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
+    render_yaw(c.vpc, 80.0, ax, VP_X_AXIS);
+    assert_memory_equal(ax, bx, sizeof ax);
+    copy_sizes(c.vpc, sa);
+    assert_true(sa[0] > 0 && sa[1] == 0 && sa[2] == 0);
+    assert_int_equal(vpIdentityMatrix(c.vpc), VP_OK);
+    assert_int_equal(vpRotate(c.vpc, VP_Y_AXIS, 20.0), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(c.vpc), VPERROR_BAD_VOLUME);
+    assert_int_equal(vpEnable(c.vpc, VP_VIEW_Z_AXIS, 1), VP_OK);
+    render_yaw(c.vpc, 20.0, az, VP_Z_AXIS);
+    assert_memory_equal(az, bz, sizeof az);
+
+    rle_clone_free(zref);
+    vol_free(&a);
+    vol_free(&b);
+    vol_free(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -695,6 +868,7 @@ int main(void)
         cmocka_unit_test(test_thin_yz),
         cmocka_unit_test(test_dimension_limit),
         cmocka_unit_test(test_one_copy_per_axis),
+        cmocka_unit_test(test_x_only_one_copy),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
