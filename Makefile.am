@@ -194,6 +194,7 @@ VP_UNIT_TESTS = \
 	test/test_misuse \
 	test/test_extremes \
 	test/test_soak \
+	test/test_threads \
 	test/test_corpus \
 	test/test_scale
 check_PROGRAMS += $(VP_UNIT_TESTS)
@@ -263,6 +264,9 @@ test_test_extremes_LDFLAGS = -no-install
 test_test_soak_SOURCES = test/test_soak.c
 test_test_soak_LDADD = $(VP_TEST_LIBS) -lpthread
 test_test_soak_LDFLAGS = -no-install
+test_test_threads_SOURCES = test/test_threads.c
+test_test_threads_LDADD = $(VP_TEST_LIBS) -lpthread
+test_test_threads_LDFLAGS = -no-install
 test_test_corpus_SOURCES = test/test_corpus.c
 test_test_corpus_LDADD = $(VP_TEST_LIBS)
 test_test_corpus_LDFLAGS = -no-install

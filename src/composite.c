@@ -284,7 +284,7 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
             b->ka[i].band = i;
             b->ka[i].band_count = n;
         }
-        vp_parallel(n, composite_band, b);
+        vp_parallel_pool(vpc, n, composite_band, b);
         vpc->stereo_left_composites = 0;
         for (i = 0; i < n; i++)
             vpc->stereo_left_composites += b->ka[i].composites;
@@ -907,7 +907,7 @@ static int stereo_bands(vpContext *vpc, vpKArgs *ka, vpKernel kernel, int n)
         b->ka[i].band_count = n;
         b->ka[i].composites = 0;
     }
-    ok = vp_parallel_all(n, stereo_band, b) == 0;
+    ok = vp_parallel_pool_all(vpc, n, stereo_band, b) == 0;
     if (ok)
         for (i = 0; i < n; i++) {
             ka->composites += b->ka[i].composites;

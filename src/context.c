@@ -171,6 +171,7 @@ void vpDestroyContext(vpContext *vpc)
     vp_free(vpc, vpc->shadow_buf);
     for (i = 0; i < VP_STEREO_NBUF; i++)
         vp_free(vpc, vpc->stereo_buf[i]);
+    vp_pool_destroy(vpc);
     free(vpc);
 }
 

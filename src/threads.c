@@ -1,16 +1,21 @@
 /*
  * threads.c: run a task split into parts on POSIX threads.
  *
- * Threads are created per call and joined before it returns: a render is
- * milliseconds long and thread creation microseconds, and nothing is left
- * running between calls, so contexts stay independent and a program that
- * never sets VP_NUM_THREADS never creates a thread.  If the threads cannot
- * all be created, vp_parallel runs the parts one after another on the
- * calling thread: the result is the same, only slower, because every part
- * writes disjoint data and the split does not depend on how many threads
- * actually ran.
+ * vp_parallel and vp_parallel_all create their threads per call and join
+ * them before returning.  A render is under a millisecond on small scenes
+ * and a thread's creation and join some 35 microseconds here, two or three
+ * times a render, so a context's renders use vp_parallel_pool(_all)
+ * instead: the context keeps the threads it has needed, idle on a
+ * condition variable between calls, until vpDestroyContext joins them.
+ * Each context has its own, so contexts stay independent, and a program
+ * that never sets VP_NUM_THREADS never creates a thread.  If the threads
+ * cannot all be had, the parts run one after another on the calling
+ * thread: the result is the same, only slower, because every part writes
+ * disjoint data and the split does not depend on how many threads ran.
  */
 #include <pthread.h>
+#include <string.h>
+#include <unistd.h>
 #include "vp_internal.h"
 
 /* vp_parallel_all's start gate: threads wait until all exist */
@@ -96,4 +101,162 @@ void vp_parallel(int count, vpTaskFunc fn, void *arg)
         count = 1;
     for (i = 0; i < count; i++)
         fn(arg, i, count);
+}
+
+/* ---- the context's own threads ---- */
+
+typedef struct {
+    struct vpPool *pool;
+    int index;                  /* the part it runs, 1..count-1 */
+} vpWorker;
+
+struct vpPool {
+    pthread_mutex_t mu;
+    pthread_cond_t work, done;
+    pthread_t tid[VP_MAX_THREADS];
+    vpWorker w[VP_MAX_THREADS];
+    int nworkers;               /* threads running: parts 1..nworkers */
+    unsigned long gen;          /* tasks posted */
+    vpTaskFunc fn;
+    void *arg;
+    int count, remaining, quit;
+    pid_t pid;                  /* a forked child has none of the threads */
+};
+
+static void *pool_worker(void *p)
+{
+    vpWorker *w = p;
+    struct vpPool *P = w->pool;
+    unsigned long seen = 0;
+    pthread_mutex_lock(&P->mu);
+    for (;;) {
+        while (!P->quit && P->gen == seen)
+            pthread_cond_wait(&P->work, &P->mu);
+        if (P->quit)
+            break;
+        /* the poster waits for every part below count, so no task of
+         * those is missed; a later task may be the first one seen */
+        seen = P->gen;
+        if (w->index < P->count) {
+            const vpTaskFunc fn = P->fn;
+            void *const arg = P->arg;
+            const int count = P->count;
+            pthread_mutex_unlock(&P->mu);
+            fn(arg, w->index, count);
+            pthread_mutex_lock(&P->mu);
+            if (--P->remaining == 0)
+                pthread_cond_signal(&P->done);
+        }
+    }
+    pthread_mutex_unlock(&P->mu);
+    return NULL;
+}
+
+static struct vpPool *pool_get(vpContext *vpc)
+{
+    struct vpPool *P = vpc->pool, *old = NULL;
+    if (P != NULL && P->pid != getpid()) {
+        /* forked: the threads are the parent's; start afresh (the old
+         * mutex may be held by a thread that does not exist here).  The
+         * old block goes after the new one is had, so that the new one's
+         * mutex and conditions are not at the old one's addresses (where
+         * a thread checker still sees the parent's threads waiting). */
+        old = P;
+        vpc->pool = P = NULL;
+    }
+    if (P != NULL)
+        return P;
+    P = vp_alloc(vpc, sizeof(*P), "thread pool");
+    vp_free(vpc, old);
+    if (P == NULL)
+        return NULL;
+    memset(P, 0, sizeof(*P));
+    if (pthread_mutex_init(&P->mu, NULL) != 0) {
+        vp_free(vpc, P);
+        return NULL;
+    }
+    if (pthread_cond_init(&P->work, NULL) != 0) {
+        pthread_mutex_destroy(&P->mu);
+        vp_free(vpc, P);
+        return NULL;
+    }
+    if (pthread_cond_init(&P->done, NULL) != 0) {
+        pthread_cond_destroy(&P->work);
+        pthread_mutex_destroy(&P->mu);
+        vp_free(vpc, P);
+        return NULL;
+    }
+    P->pid = getpid();
+    vpc->pool = P;
+    return P;
+}
+
+/* Runs parts 0..count-1 at once, part 0 here; 0 when done, -1 when the
+ * threads could not all be had (nothing ran). */
+static int pool_run(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
+{
+    struct vpPool *P;
+    if (vpc == NULL || count < 2 || count > VP_MAX_THREADS ||
+        (P = pool_get(vpc)) == NULL)
+        return -1;
+    /* workers are only added between tasks, so none is busy now */
+    while (P->nworkers < count - 1) {
+        vpWorker *w = &P->w[P->nworkers];
+        w->pool = P;
+        w->index = P->nworkers + 1;
+        if (pthread_create(&P->tid[P->nworkers], NULL, pool_worker, w) != 0)
+            return -1;
+        P->nworkers++;
+    }
+    pthread_mutex_lock(&P->mu);
+    P->fn = fn;
+    P->arg = arg;
+    P->count = count;
+    P->remaining = count - 1;
+    P->gen++;
+    pthread_cond_broadcast(&P->work);
+    pthread_mutex_unlock(&P->mu);
+    fn(arg, 0, count);
+    pthread_mutex_lock(&P->mu);
+    while (P->remaining > 0)
+        pthread_cond_wait(&P->done, &P->mu);
+    pthread_mutex_unlock(&P->mu);
+    return 0;
+}
+
+void vp_pool_destroy(vpContext *vpc)
+{
+    struct vpPool *P = vpc->pool;
+    int i;
+    if (P == NULL)
+        return;
+    if (P->pid == getpid()) {
+        pthread_mutex_lock(&P->mu);
+        P->quit = 1;
+        pthread_cond_broadcast(&P->work);
+        pthread_mutex_unlock(&P->mu);
+        for (i = 0; i < P->nworkers; i++)
+            pthread_join(P->tid[i], NULL);
+        pthread_cond_destroy(&P->done);
+        pthread_cond_destroy(&P->work);
+        pthread_mutex_destroy(&P->mu);
+    }
+    vp_free(vpc, P);
+    vpc->pool = NULL;
+}
+
+int vp_parallel_pool_all(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
+{
+    if (pool_run(vpc, count, fn, arg) == 0)
+        return 0;
+    return vp_parallel_all(count, fn, arg);
+}
+
+void vp_parallel_pool(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
+{
+    if (count > VP_MAX_THREADS)
+        count = VP_MAX_THREADS;
+    if (count > 1 && pool_run(vpc, count, fn, arg) == 0)
+        return;
+    vp_parallel(count, fn, arg);
 }

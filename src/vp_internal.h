@@ -170,6 +170,7 @@ struct _vp_context {
 
     /* worker threads (VP_NUM_THREADS), 1..VP_MAX_THREADS */
     int num_threads;
+    struct vpPool *pool;        /* threads.c: its threads, or NULL */
 
     /* stereo */
     double stereo_angle;
@@ -405,7 +406,7 @@ vpResult vp_depth_cue_table(vpContext *vpc, int needed);
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib);
 /* Warp ib through v->warp into image (layout of vpSetImage). */
-void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image);
 /* The same warp computed pixel by pixel without shortcuts: the definition
  * vp_warp must match byte for byte (kept for the tests). */
@@ -442,6 +443,12 @@ void vp_parallel(int count, vpTaskFunc fn, void *arg);
  * VP_MAX_THREADS), for parts that wait for each other; returns -1 and
  * runs nothing if the threads cannot all be created, else 0. */
 int vp_parallel_all(int count, vpTaskFunc fn, void *arg);
+/* The same on the context's own threads, kept between calls (vpc->pool);
+ * vp_pool_destroy joins them. */
+void vp_parallel_pool(vpContext *vpc, int count, vpTaskFunc fn, void *arg);
+int vp_parallel_pool_all(vpContext *vpc, int count, vpTaskFunc fn,
+                         void *arg);
+void vp_pool_destroy(vpContext *vpc);
 
 /* ---- sizes, progress, the normals kernel (volume.c, normals.c) ---- */
 /* a * b and a + b, saturating at SIZE_MAX: a size that does not fit

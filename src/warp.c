@@ -800,7 +800,7 @@ static void find_live(warp_job *j, int **buf)
     j->rgt = rgt + 1;
 }
 
-void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image)
 {
     /* the reference's positions and steps, the same expressions */
@@ -838,6 +838,6 @@ void vp_warp(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
         n = j.oh;
     if (n < 1)
         n = 1;
-    vp_parallel(n, warp_band, &j);
+    vp_parallel_pool(vpc, n, warp_band, &j);
     vp_free(NULL, buf);
 }

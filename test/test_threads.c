@@ -1,0 +1,304 @@
+/*
+ * test_threads.c: the parts runner of threads.c, and the threads a
+ * context keeps between calls (vp_parallel_pool): every part runs once
+ * per call, parts of vp_parallel_pool_all run at once, the threads are
+ * reused and joined by vpDestroyContext, contexts do not share them, and
+ * a forked child that uses a context of its parent still gets its parts
+ * run.
+ */
+#include <dirent.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cmocka.h>
+#include "vp_internal.h"
+
+#define NPARTS_MAX 8
+
+typedef struct {
+    int runs[NPARTS_MAX];       /* per part: how often it ran */
+    int count_seen[NPARTS_MAX];
+    pthread_t who[NPARTS_MAX];
+    pthread_barrier_t *barrier; /* parts that must meet */
+} Job;
+
+static void part(void *arg, int index, int count)
+{
+    Job *j = arg;
+    j->runs[index]++;
+    j->count_seen[index] = count;
+    j->who[index] = pthread_self();
+    if (j->barrier != NULL)
+        pthread_barrier_wait(j->barrier);
+}
+
+/* threads of this process from /proc, or -1 where there is no /proc */
+static int thread_count(void)
+{
+    DIR *d = opendir("/proc/self/task");
+    struct dirent *e;
+    int n = 0;
+    if (d == NULL)
+        return -1;
+    while ((e = readdir(d)) != NULL)
+        if (e->d_name[0] != '.')
+            n++;
+    closedir(d);
+    return n;
+}
+
+static void check_ran_once(const Job *j, int count)
+{
+    for (int i = 0; i < count; i++) {
+        assert_int_equal(j->runs[i], 1);
+        assert_int_equal(j->count_seen[i], count);
+    }
+    for (int i = count; i < NPARTS_MAX; i++)
+        assert_int_equal(j->runs[i], 0);
+    /* part 0 is the caller's */
+    assert_true(pthread_equal(j->who[0], pthread_self()));
+}
+
+static void test_parts_run_once(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    (void)state;
+    assert_non_null(vpc);
+    for (int rep = 0; rep < 50; rep++)
+        for (int count = 1; count <= NPARTS_MAX; count++) {
+            Job j;
+            memset(&j, 0, sizeof j);
+            vp_parallel_pool(vpc, count, part, &j);
+            check_ran_once(&j, count);
+            memset(&j, 0, sizeof j);
+            vp_parallel(count, part, &j);
+            check_ran_once(&j, count);
+        }
+    vpDestroyContext(vpc);
+}
+
+/* all parts at once: a barrier of count parts is passed */
+static void test_all_at_once(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    (void)state;
+    assert_non_null(vpc);
+    for (int count = 2; count <= NPARTS_MAX; count++) {
+        pthread_barrier_t b;
+        Job j;
+        memset(&j, 0, sizeof j);
+        assert_int_equal(pthread_barrier_init(&b, NULL, (unsigned)count), 0);
+        j.barrier = &b;
+        assert_int_equal(vp_parallel_pool_all(vpc, count, part, &j), 0);
+        check_ran_once(&j, count);
+        for (int i = 1; i < count; i++)
+            assert_false(pthread_equal(j.who[i], pthread_self()));
+        pthread_barrier_destroy(&b);
+    }
+    /* one part cannot be "all at once" with itself on another thread */
+    {
+        Job j;
+        memset(&j, 0, sizeof j);
+        assert_int_equal(vp_parallel_pool_all(vpc, 1, part, &j), -1);
+        assert_int_equal(j.runs[0], 0);
+    }
+    vpDestroyContext(vpc);
+}
+
+/* The threads stay between calls, one per part beyond the first, are
+ * not added to by later calls, and vpDestroyContext joins them. */
+static void test_threads_kept_and_joined(void **state)
+{
+    const int base = thread_count();
+    vpContext *a, *b;
+    Job j;
+    (void)state;
+    if (base < 0)
+        skip();
+    a = vpCreateContext();
+    b = vpCreateContext();
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_int_equal(thread_count(), base);     /* none until needed */
+    for (int rep = 0; rep < 20; rep++) {
+        memset(&j, 0, sizeof j);
+        vp_parallel_pool(a, 4, part, &j);
+        check_ran_once(&j, 4);
+        assert_int_equal(thread_count(), base + 3);
+    }
+    memset(&j, 0, sizeof j);
+    vp_parallel_pool(a, 2, part, &j);       /* fewer: the same threads */
+    check_ran_once(&j, 2);
+    assert_int_equal(thread_count(), base + 3);
+    memset(&j, 0, sizeof j);
+    vp_parallel_pool(b, 3, part, &j);       /* another context: its own */
+    check_ran_once(&j, 3);
+    assert_int_equal(thread_count(), base + 5);
+    vpDestroyContext(a);
+    assert_int_equal(thread_count(), base + 2);
+    vpDestroyContext(b);
+    assert_int_equal(thread_count(), base);
+}
+
+/* two contexts running parts at the same time from two threads */
+typedef struct {
+    vpContext *vpc;
+    int ok;
+} Racer;
+
+static void *racer(void *arg)
+{
+    Racer *r = arg;
+    r->ok = 1;
+    for (int rep = 0; rep < 200; rep++) {
+        Job j;
+        memset(&j, 0, sizeof j);
+        vp_parallel_pool(r->vpc, 3, part, &j);
+        for (int i = 0; i < 3; i++)
+            if (j.runs[i] != 1)
+                r->ok = 0;
+    }
+    return NULL;
+}
+
+static void test_contexts_at_once(void **state)
+{
+    Racer r[2];
+    pthread_t t[2];
+    (void)state;
+    for (int i = 0; i < 2; i++) {
+        r[i].vpc = vpCreateContext();
+        assert_non_null(r[i].vpc);
+        assert_int_equal(pthread_create(&t[i], NULL, racer, &r[i]), 0);
+    }
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(pthread_join(t[i], NULL), 0);
+        assert_true(r[i].ok);
+        vpDestroyContext(r[i].vpc);
+    }
+}
+
+/* A child forked after its parent's context made threads has none of
+ * them; its calls must still run every part, and destroying the context
+ * there must not wait for threads that do not exist. */
+static void test_fork(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    Job j;
+    pid_t pid;
+    int status;
+    (void)state;
+    assert_non_null(vpc);
+    memset(&j, 0, sizeof j);
+    vp_parallel_pool(vpc, 3, part, &j);
+    check_ran_once(&j, 3);
+    fflush(NULL);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        int ok = 1;
+        alarm(20);              /* a hang ends the child, and so fails */
+        for (int rep = 0; rep < 10; rep++) {
+            Job c;
+            memset(&c, 0, sizeof c);
+            vp_parallel_pool(vpc, 3, part, &c);
+            for (int i = 0; i < 3; i++)
+                ok &= c.runs[i] == 1;
+        }
+        vpDestroyContext(vpc);
+        _exit(ok ? 0 : 1);
+    }
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    /* the parent's threads are untouched */
+    memset(&j, 0, sizeof j);
+    vp_parallel_pool(vpc, 3, part, &j);
+    check_ran_once(&j, 3);
+    vpDestroyContext(vpc);
+}
+
+/* renders on the kept threads give the one-thread image, call after call */
+typedef struct {
+    uint16_t normal;
+    uint8_t density, pad;
+} Vox;
+
+static void test_render_reuses_threads(void **state)
+{
+    enum { N = 24 };
+    static Vox vox[N * N * N];
+    static unsigned char img1[96 * 96], img[96 * 96];
+    static float ramp[256], shade[VP_NORM_MAX + 1];
+    const int base = thread_count();
+    vpContext *vpc = vpCreateContext();
+    (void)state;
+    assert_non_null(vpc);
+    for (int z = 0; z < N; z++)
+        for (int y = 0; y < N; y++)
+            for (int x = 0; x < N; x++) {
+                const int dx = x - N / 2, dy = y - N / 2, dz = z - N / 2;
+                Vox *v = &vox[(z * N + y) * N + x];
+                v->density = (unsigned char)(dx * dx + dy * dy + dz * dz < 70
+                                             ? 200 : 3 * (x + y));
+                v->normal = (uint16_t)((x * 131 + y * 71 + z * 17) %
+                                       (VP_NORM_MAX + 1));
+            }
+    for (int i = 0; i < 256; i++)
+        ramp[i] = i / 255.0f;
+    for (int i = 0; i <= VP_NORM_MAX; i++)
+        shade[i] = (float)(i % 251) / 250.0f;
+    assert_int_equal(vpSetVolumeSize(vpc, N, N, N), VP_OK);
+    assert_int_equal(vpSetVoxelSize(vpc, sizeof(Vox), 2, 1, 1), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 0, 2, offsetof(Vox, normal),
+                                     VP_NORM_MAX), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 1, 1, offsetof(Vox, density),
+                                     255), VP_OK);
+    assert_int_equal(vpSetRawVoxels(vpc, vox, sizeof vox, sizeof(Vox),
+                                    N * sizeof(Vox), N * N * sizeof(Vox)),
+                     VP_OK);
+    assert_int_equal(vpSetClassifierTable(vpc, 0, 1, ramp, sizeof ramp),
+                     VP_OK);
+    assert_int_equal(vpSetLookupShader(vpc, 1, 1, 0, shade, sizeof shade, 0,
+                                       NULL, 0), VP_OK);
+    assert_int_equal(vpSetImage(vpc, img1, 96, 96, 96, VP_LUMINANCE), VP_OK);
+    assert_int_equal(vpClassifyVolume(vpc), VP_OK);
+    assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
+    assert_int_equal(vpRotate(vpc, VP_Y_AXIS, 25.0), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 3), VP_OK);
+    assert_int_equal(vpSetImage(vpc, img, 96, 96, 96, VP_LUMINANCE), VP_OK);
+    for (int rep = 0; rep < 10; rep++) {
+        memset(img, 0x55, sizeof img);
+        assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+        assert_memory_equal(img, img1, sizeof img);
+        if (base >= 0)
+            assert_true(thread_count() <= base + 2);
+    }
+    if (base >= 0)
+        assert_true(thread_count() > base);     /* it did use threads */
+    vpDestroyContext(vpc);
+    if (base >= 0)
+        assert_int_equal(thread_count(), base);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_parts_run_once),
+        cmocka_unit_test(test_all_at_once),
+        cmocka_unit_test(test_threads_kept_and_joined),
+        cmocka_unit_test(test_contexts_at_once),
+        cmocka_unit_test(test_fork),
+        cmocka_unit_test(test_render_reuses_threads),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
