@@ -17,10 +17,14 @@
  *   terminated       share of left rays stopped by VP_MAX_RAY_OPACITY
  *   accuracy         right eye vs the separately ray-cast right eye:
  *                    PSNR (full image), SSIM, max error
- * Times are medians of -n repetitions (default 7), the renders of one
- * repetition interleaved so that machine noise hits all alike.
+ * Times are process CPU times, medians of -n repetitions (default 7), the
+ * renders of one repetition interleaved so that machine noise hits all
+ * alike.  -noskip turns VP_RAYCAST_SKIP_EMPTY off (every render).
  *
- * Usage: bench_raycast [-n reps] [-csv file] [-svg file] [brainsmall.den]
+ * Usage: bench_raycast [-n reps] [-csv file] [-svg file] [-step d]
+ *        [-angle deg] [-acc] [-noskip] [brainsmall.den]
+ * (-step: VP_RAYCAST_STEP; -angle: VP_STEREO_ANGLE; -acc: accuracy and
+ * counts only)
  * Defaults: bench_raycast.csv and bench_raycast.svg in the current
  * directory; brainsmall from $VOLPACK_SHARED/data/brainsmall.den.
  */
@@ -44,6 +48,9 @@ typedef struct {
 } Voxel;
 
 static const double opacities[NOP] = { 0.1, 0.5 };
+static int acc_only;            /* -acc: accuracy and counts, no timing */
+static int noskip;              /* -noskip: VP_RAYCAST_SKIP_EMPTY 0 */
+static double angle = 1.0;      /* -angle: VP_STEREO_ANGLE, degrees */
 static const int methods[NMETH] = { VP_RAYCAST_POINT, VP_RAYCAST_SEGMENT,
                                     VP_RAYCAST_LINEAR };
 static const char *const mnames[NMETH] = { "point", "segment", "linear" };
@@ -53,10 +60,13 @@ static unsigned char LS[IMG * IMG], RS[IMG * IMG], tiny[4];
 static float dens[256], grad[VP_GRAD_MAX + 1], shade[VP_NORM_MAX + 1];
 static float dens_unit[256];
 
+/* CPU time of the process: the renders run on one thread (VP_NUM_THREADS
+ * 1), and on a shared machine CPU time is far less disturbed by other
+ * jobs than wall time */
 static double now_ms(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -201,7 +211,7 @@ static void view(vpContext *vpc, double yaw)
 }
 
 typedef struct {
-    double tl, tr, tsep, tprep, tpair[NMETH];
+    double tl, tr, tsep, tprep, tpair[NMETH], tl_noskip;
     double psnr[NMETH], ssim[NMETH];
     int maxerr[NMETH];
     double term, copy_psnr;
@@ -210,7 +220,8 @@ typedef struct {
 
 static void run(vpContext *vpc, double op, int reps, Row *row)
 {
-    double *t = malloc(sizeof(double) * (size_t)reps * (4 + NMETH));
+#define NCOL (5 + NMETH)
+    double *t = malloc(sizeof(double) * (size_t)reps * NCOL);
     int r, m, i, rays, term, lc, rc;
     if (t == NULL)
         exit(1);
@@ -239,37 +250,43 @@ static void run(vpContext *vpc, double op, int reps, Row *row)
         row->lcomp = lc;
     }
     /* timing, interleaved */
-    for (r = 0; r < reps; r++) {
+    for (r = 0; r < (acc_only ? 0 : reps); r++) {
         double t0;
-        view(vpc, +0.5);
+        view(vpc, +0.5 * angle);
         t0 = now_ms();
         CHECK(vpRenderRayCast(vpc));
-        t[r * (4 + NMETH) + 0] = now_ms() - t0;
-        view(vpc, -0.5);
+        t[r * NCOL + 0] = now_ms() - t0;
+        /* the same without empty-space skipping */
+        CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, 0));
         t0 = now_ms();
         CHECK(vpRenderRayCast(vpc));
-        t[r * (4 + NMETH) + 1] = now_ms() - t0;
+        t[r * NCOL + 4 + NMETH] = now_ms() - t0;
+        CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, !noskip));
+        view(vpc, -0.5 * angle);
+        t0 = now_ms();
+        CHECK(vpRenderRayCast(vpc));
+        t[r * NCOL + 1] = now_ms() - t0;
         CHECK(vpSetImage(vpc, tiny, 1, 1, 1, VP_LUMINANCE));
         t0 = now_ms();
         CHECK(vpRenderRayCast(vpc));
-        t[r * (4 + NMETH) + 3] = now_ms() - t0;
+        t[r * NCOL + 3] = now_ms() - t0;
         CHECK(vpSetImage(vpc, img, IMG, IMG, IMG, VP_LUMINANCE));
         view(vpc, 0.0);
         CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE));
         t0 = now_ms();
         CHECK(vpRenderStereo(vpc, L, R));
-        t[r * (4 + NMETH) + 2] = now_ms() - t0;
+        t[r * NCOL + 2] = now_ms() - t0;
         CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE));
         for (m = 0; m < NMETH; m++) {
             CHECK(vpSeti(vpc, VP_RAYCAST_METHOD, methods[m]));
             t0 = now_ms();
             CHECK(vpRenderStereo(vpc, L, R));
-            t[r * (4 + NMETH) + 4 + m] = now_ms() - t0;
+            t[r * NCOL + 4 + m] = now_ms() - t0;
         }
     }
     {
         double *col = malloc(sizeof(double) * (size_t)reps);
-        double *dst[4 + NMETH];
+        double *dst[NCOL];
         int c;
         dst[0] = &row->tl;
         dst[1] = &row->tr;
@@ -277,10 +294,11 @@ static void run(vpContext *vpc, double op, int reps, Row *row)
         dst[3] = &row->tprep;
         for (m = 0; m < NMETH; m++)
             dst[4 + m] = &row->tpair[m];
-        for (c = 0; c < 4 + NMETH; c++) {
+        dst[4 + NMETH] = &row->tl_noskip;
+        for (c = 0; c < NCOL; c++) {
             for (r = 0; r < reps; r++)
-                col[r] = t[r * (4 + NMETH) + c];
-            *dst[c] = median(col, reps);
+                col[r] = t[r * NCOL + c];
+            *dst[c] = acc_only ? 0.0 : median(col, reps);
         }
         free(col);
     }
@@ -298,6 +316,7 @@ int main(int argc, char **argv)
     const char *den = NULL;
     char denbuf[4096];
     int reps = 7, i, v, o, m, nvol = 0;
+    double step = 1.0;
     Row rows[2][NOP];
     const char *vname[2] = { "field66", "brainsmall" };
     FILE *csv, *svg;
@@ -307,11 +326,18 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "-csv") && i + 1 < argc) csv_path = argv[++i];
         else if (!strcmp(argv[i], "-svg") && i + 1 < argc) svg_path = argv[++i];
         else if (!strcmp(argv[i], "-den") && i + 1 < argc) den = argv[++i];
+        else if (!strcmp(argv[i], "-step") && i + 1 < argc)
+            step = atof(argv[++i]);
+        else if (!strcmp(argv[i], "-angle") && i + 1 < argc)
+            angle = atof(argv[++i]);
+        else if (!strcmp(argv[i], "-acc")) acc_only = 1;
+        else if (!strcmp(argv[i], "-noskip")) noskip = 1;
         else if (argv[i][0] != '-') den = argv[i];
         else if (!strcmp(argv[i], "-v")) ;
         else {
             fprintf(stderr, "usage: bench_raycast [-n reps] [-csv file] "
-                    "[-svg file] [brainsmall.den]\n");
+                    "[-svg file] [-step d] [-angle deg] [-acc] [-noskip] "
+                    "[brainsmall.den]\n");
             return 2;
         }
     }
@@ -339,6 +365,9 @@ int main(int argc, char **argv)
             set_density_brain();
             vpc = make_context(s, 128, 128, 84, &vox);
         }
+        CHECK(vpSetd(vpc, VP_RAYCAST_STEP, step));
+        CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, !noskip));
+        CHECK(vpSetd(vpc, VP_STEREO_ANGLE, angle));
         for (o = 0; o < NOP; o++)
             run(vpc, opacities[o], reps, &rows[v][o]);
         vpDestroyContext(vpc);
@@ -352,9 +381,10 @@ int main(int argc, char **argv)
         fprintf(csv, "volume,max_opacity,method,reps,t_left_ms,t_right_ms,"
                 "t_separate_ms,t_prep_ms,t_pair_ms,V,V_noprep,"
                 "terminated_share,right_composites,left_composites,"
-                "psnr_db,ssim,max_error,copy_left_psnr_db\n");
-    printf("ray-cast stereo, %dx%d, 1 degree, VP_MAX_RAY_OPACITY 0.95, "
-           "medians of %d\n", IMG, IMG, reps);
+                "psnr_db,ssim,max_error,copy_left_psnr_db,"
+                "t_left_noskip_ms\n");
+    printf("ray-cast stereo, %dx%d, %g degree, VP_MAX_RAY_OPACITY 0.95, "
+           "medians of %d\n", IMG, IMG, angle, reps);
     printf("%-10s %4s %-8s %8s %8s %8s %8s %8s %6s %6s %5s %8s %7s %4s\n",
            "volume", "O", "method", "T_left", "T_right", "T_sep", "T_prep",
            "T_pair", "V", "V-prep", "term", "PSNR", "SSIM", "max");
@@ -371,14 +401,18 @@ int main(int argc, char **argv)
                        w->ssim[m], w->maxerr[m]);
                 if (csv != NULL)
                     fprintf(csv, "%s,%.1f,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,"
-                            "%.4f,%.4f,%.4f,%.0f,%.0f,%.3f,%.5f,%d,%.3f\n",
+                            "%.4f,%.4f,%.4f,%.0f,%.0f,%.3f,%.5f,%d,%.3f,"
+                            "%.4f\n",
                             vname[v], opacities[o], mnames[m], reps, w->tl,
                             w->tr, w->tsep, w->tprep, w->tpair[m], V, V2,
                             w->term, w->rcomp[m], w->lcomp, w->psnr[m],
-                            w->ssim[m], w->maxerr[m], w->copy_psnr);
+                            w->ssim[m], w->maxerr[m], w->copy_psnr,
+                            w->tl_noskip);
             }
-            printf("%-10s %4.1f %-8s %44s copy-left %.2f dB\n", vname[v],
-                   opacities[o], "", "", w->copy_psnr);
+            printf("%-10s %4.1f %-8s %44s copy-left %.2f dB; T_left "
+                   "without empty-space skipping %.2f (x%.2f)\n", vname[v],
+                   opacities[o], "", "", w->copy_psnr, w->tl_noskip,
+                   w->tl_noskip / w->tl);
         }
     if (csv != NULL)
         fclose(csv);

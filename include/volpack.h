@@ -342,6 +342,7 @@ extern "C" {
 #define VP_RAYCAST_SKIPPED_SEGMENTS 1538  /* vpGeti: segments onto opaque pixels */
 #define VP_RAYCAST_STEP_MIN         1539  /* vpGetd: smallest VP_RAYCAST_STEP */
 #define VP_RAYCAST_STEP_MAX         1540  /* vpGetd: largest VP_RAYCAST_STEP */
+#define VP_RAYCAST_SKIP_EMPTY       1541  /* 1 (default): skip empty blocks */
 /* values of VP_STEREO_RENDERER */
 #define VP_RENDERER_SHEAR_WARP      7030
 #define VP_RENDERER_RAYCAST         7031

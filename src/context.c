@@ -153,6 +153,7 @@ vpContext *vpCreateContext(void)
     vpc->stereo_renderer = VP_RENDERER_SHEAR_WARP;
     vpc->raycast_method = VP_RAYCAST_SEGMENT;
     vpc->raycast_step = 1.0;
+    vpc->raycast_skip_empty = 1;
     return vpc;
 }
 
@@ -321,6 +322,11 @@ vpResult vpSeti(vpContext *vpc, int option, int value)
             value != VP_RAYCAST_LINEAR)
             return vp_error(vpc, VPERROR_BAD_VALUE);
         vpc->raycast_method = value;
+        break;
+    case VP_RAYCAST_SKIP_EMPTY:
+        if (value != 0 && value != 1)
+            return vp_error(vpc, VPERROR_BAD_VALUE);
+        vpc->raycast_skip_empty = value;
         break;
     case VP_NUM_THREADS:
         if (value < 1 || value > VP_MAX_THREADS)
@@ -574,6 +580,7 @@ vpResult vpGeti(vpContext *vpc, int option, int *iptr)
         break;
     case VP_STEREO_RENDERER: *iptr = vpc->stereo_renderer; break;
     case VP_RAYCAST_METHOD: *iptr = vpc->raycast_method; break;
+    case VP_RAYCAST_SKIP_EMPTY: *iptr = vpc->raycast_skip_empty; break;
     case VP_RAYCAST_LEFT_COMPOSITES:
         *iptr = clamp_int(vpc->rc_left_composites);
         break;

@@ -34,6 +34,12 @@
  * target eye necessarily receives its contributions back to front; it is
  * composited "under" (the new run in front), which is exact but cannot
  * skip opaque pixels.
+ *
+ * Empty space.  A grid of EMPTY_B^3 blocks marks the blocks whose samples
+ * read only zero voxels (built with the classified volume, so it follows
+ * every change of tables or volume); rays jump over them.  Such samples
+ * are exactly 0 and every method ignores a 0 sample, so the images are
+ * the same bit for bit with and without it (VP_RAYCAST_SKIP_EMPTY).
  */
 #include <limits.h>
 #include <math.h>
@@ -49,6 +55,14 @@
 #define MAX_DISPARITY 4096.0
 /* samples per ray at most (a 1024^3 volume at the smallest step) */
 #define MAX_SAMPLES (1 << 22)
+/* the per-sample functions are specialised for the two sample sizes
+ * (PS = 2: luminance, 4: RGB) by inlining them with a constant PS */
+#define FORCE_INLINE inline __attribute__((always_inline))
+/* empty-space skipping: one flag per EMPTY_B^3 block of padded voxel
+ * indices, set when every voxel the block's samples can read (the block
+ * and its +1 neighbours) is exactly zero */
+#define EMPTY_SHIFT 3
+#define EMPTY_B (1 << EMPTY_SHIFT)
 
 /* ---- the classified volume ---- */
 
@@ -59,7 +73,37 @@ typedef struct {
     float *vox;                 /* (xlen+2)(ylen+2)(zlen+2)*PS */
     float minop;
     double maxop;
+    /* empty-space skipping: one byte per cell, 1 = every sample whose
+     * trilinear support starts in the cell is exactly zero; NULL: off */
+    unsigned char *empty;
+    double ulim[3];             /* dim + 1: padded indices below it */
+    int edim[3];
+    ptrdiff_t est[3];
 } RcVolume;
+
+static void volume_free(vpContext *vpc, RcVolume *V)
+{
+    vp_free(vpc, V->vox);
+    vp_free(vpc, V->empty);
+    V->vox = NULL;
+    V->empty = NULL;
+}
+
+/* A non-zero voxel at padded index (x, y, z) is read by the samples
+ * whose support starts at index - 1 or index: mark those cells. */
+static void mark_cells(RcVolume *V, int x, int y, int z)
+{
+    const int v[3] = { x, y, z };
+    int lo[3], a, cx, cy, cz;
+    for (a = 0; a < 3; a++) {
+        lo[a] = v[a] > 0 ? (v[a] - 1) >> EMPTY_SHIFT : 0;
+    }
+    for (cz = lo[2]; cz <= z >> EMPTY_SHIFT && cz < V->edim[2]; cz++)
+        for (cy = lo[1]; cy <= y >> EMPTY_SHIFT && cy < V->edim[1]; cy++)
+            for (cx = lo[0]; cx <= x >> EMPTY_SHIFT && cx < V->edim[0];
+                 cx++)
+                V->empty[cz * V->est[2] + cy * V->est[1] + cx] = 0;
+}
 
 static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
 {
@@ -88,6 +132,26 @@ static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
     V->vox = vp_calloc(vpc, n * PS * sizeof(float), "ray-cast volume");
     if (V->vox == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
+    /* a zero sample is skipped by every method only when the opacity
+     * threshold is not negative (VP_MIN_VOXEL_OPACITY may be -1): only
+     * then is skipping it invisible */
+    if (vpc->raycast_skip_empty && V->minop >= 0.0f) {
+        size_t ne;
+        for (c = 0; c < 3; c++) {
+            V->edim[c] = (V->dim[c] >> EMPTY_SHIFT) + 1;
+            V->ulim[c] = V->dim[c] + 1.0;
+        }
+        V->est[0] = 1;
+        V->est[1] = V->edim[0];
+        V->est[2] = (ptrdiff_t)V->edim[0] * V->edim[1];
+        ne = (size_t)V->est[2] * V->edim[2];
+        V->empty = vp_alloc(vpc, ne, "ray-cast empty cells");
+        if (V->empty == NULL) {
+            volume_free(vpc, V);
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        }
+        memset(V->empty, 1, ne);
+    }
     for (z = 0; z < vpc->zlen; z++)
         for (y = 0; y < vpc->ylen; y++) {
             const unsigned char *p = raw + (ptrdiff_t)z * vpc->zstride +
@@ -106,19 +170,26 @@ static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
                 for (c = 0; c < CH; c++)
                     o[c] = (float)(sh[c] * a);
                 o[CH] = (float)a;
+                if (V->empty != NULL) {
+                    int nz = 0;
+                    for (c = 0; c < PS; c++)
+                        nz |= !(o[c] == 0.0f);  /* NaN counts */
+                    if (nz)
+                        mark_cells(V, x + 1, y + 1, z + 1);
+                }
             }
         }
     return VP_OK;
 }
 
-/* Trilinear sample at voxel position (px, py, pz); c[CH] is the opacity. */
-static inline void sample(const RcVolume *V, double px, double py, double pz,
-                          float *c)
+/* The padded voxel index and fractions of voxel position (px, py, pz);
+ * sample() and the empty-space test both use it, so they agree on which
+ * voxels a sample reads. */
+static inline void sample_index(const RcVolume *V, double px, double py,
+                                double pz, int *i, float *f)
 {
     const double u[3] = { px + 1.0, py + 1.0, pz + 1.0 };
-    int i[3], a, ch;
-    float f[3];
-    const float *p;
+    int a;
     /* clamped into the padded array: rounding at the box faces must not
      * reach outside it (the border is transparent, so this is exact) */
     for (a = 0; a < 3; a++) {
@@ -129,10 +200,20 @@ static inline void sample(const RcVolume *V, double px, double py, double pz,
         if (i[a] > V->dim[a]) i[a] = V->dim[a];
         f[a] = (float)(v - i[a]);
     }
+}
+
+/* Trilinear sample at voxel position (px, py, pz); c[CH] is the opacity. */
+static FORCE_INLINE void sample(const RcVolume *V, double px, double py,
+                                double pz, float *c, const int PS)
+{
+    int i[3], ch;
+    float f[3];
+    const float *p;
+    sample_index(V, px, py, pz, i, f);
     p = V->vox + i[2] * V->st[2] + i[1] * V->st[1] + i[0] * V->st[0];
     {
         const ptrdiff_t sx = V->st[0], sy = V->st[1], sz = V->st[2];
-        for (ch = 0; ch < V->PS; ch++) {
+        for (ch = 0; ch < PS; ch++) {
             const float *q = p + ch;
             float c00 = q[0] + f[0] * (q[sx] - q[0]);
             float c10 = q[sy] + f[0] * (q[sy + sx] - q[sy]);
@@ -151,6 +232,7 @@ typedef struct {
     vpMatrix4 vm, inv;          /* voxel -> (x, y, s) and back */
     double s0, ds;              /* sample n at depth s0 - n ds */
     double step[3];             /* voxel-space move per sample */
+    double istep[3];            /* 1/|step|, 0 for a 0 step */
     int nmax;                   /* samples on the depth grid */
     float *dcf;                 /* nmax depth-cue factors, or NULL */
 } RcEye;
@@ -189,8 +271,10 @@ static vpResult eye_setup(vpContext *vpc, const vpMatrix4 vm, double step,
         return vp_error(vpc, VPERROR_SINGULAR);
     E->ds = step / len;
     E->s0 = s_hi;
-    for (c = 0; c < 3; c++)
+    for (c = 0; c < 3; c++) {
         E->step[c] = -E->ds * E->inv[c][2];
+        E->istep[c] = E->step[c] != 0.0 ? 1.0 / fabs(E->step[c]) : 0.0;
+    }
     {
         double n = (s_hi - s_lo) / E->ds + 2.0;
         if (!(n <= MAX_SAMPLES))
@@ -254,19 +338,93 @@ static void ray_setup(const RcEye *E, const RcVolume *V, int x, int y,
 }
 
 /* The sample n of a ray: premultiplied, depth-cued colour and opacity. */
-static inline void ray_sample(const RcEye *E, const RcVolume *V,
-                              const double *b, int n, float *c)
+static FORCE_INLINE void ray_sample(const RcEye *E, const RcVolume *V,
+                                    const double *b, int n, float *c,
+                                    const int PS)
 {
     int ch;
     sample(V, b[0] + n * E->step[0], b[1] + n * E->step[1],
-           b[2] + n * E->step[2], c);
+           b[2] + n * E->step[2], c, PS);
     if (E->dcf != NULL)
         for (ch = 0; ch < V->CH; ch++)
             c[ch] *= E->dcf[n];
 }
 
+/* The empty-space cell of sample n of a ray, or -1 if it is not empty.
+ * The index is sample_index()'s (the same expressions) without its
+ * clamps: a sample whose index would be clamped is reported non-empty,
+ * and so is simply taken. */
+static inline ptrdiff_t empty_cell(const RcEye *E, const RcVolume *V,
+                                   const double *b, int n)
+{
+    ptrdiff_t cell = 0;
+    int a;
+    for (a = 0; a < 3; a++) {
+        const double u = (b[a] + n * E->step[a]) + 1.0;
+        int i;
+        if (!(u >= 0.0 && u < V->ulim[a]))
+            return -1;
+        i = (int)u;
+        cell += (ptrdiff_t)(i >> EMPTY_SHIFT) * V->est[a];
+    }
+    return V->empty[cell] ? cell : -1;
+}
+
+/* The first sample m >= n (m <= ne) that may be non-zero: samples n..m-1
+ * read only zero voxels, so each is exactly 0 and every method skips it
+ * (nothing else changes: skipping them is invisible).  *check is set to a
+ * sample after m before which the test need not be repeated (m's cell
+ * reaches at least that far, or m's cell is not empty: either way only
+ * samples that will be taken follow).  A cell's far end is estimated and,
+ * for skipping, checked with the sampling's own index arithmetic: the
+ * index is monotonic in n along each axis, so two samples in one cell
+ * enclose only samples in that cell. */
+static int empty_until(const RcEye *E, const RcVolume *V, const double *b,
+                       int n, int ne, int *check)
+{
+    while (n < ne) {
+        const ptrdiff_t cell = empty_cell(E, V, b, n);
+        double last = (double)ne;
+        int a, m;
+        for (a = 0; a < 3; a++) {
+            const double d = E->step[a];
+            const double u = b[a] + n * d + 1.0;
+            double lo, t;
+            if (!(u >= 0.0 && u < V->ulim[a])) {
+                last = 0.0;     /* outside (rounding): no estimate */
+                break;
+            }
+            lo = (double)(((int)u >> EMPTY_SHIFT) * EMPTY_B);
+            if (d > 0.0)
+                t = (lo + EMPTY_B - u) * E->istep[a];
+            else if (d < 0.0)
+                t = (u - lo) * E->istep[a];
+            else
+                continue;
+            if (t < last)
+                last = t;
+        }
+        /* the last sample before the estimated exit (floor(last) unless
+         * last is a whole number, when the check below steps back one) */
+        m = last < (double)(ne - n) ? n + (int)last : ne - 1;
+        if (cell < 0) {
+            /* not empty: no test is needed before the cell's end */
+            *check = m > n ? m : n + 1;
+            return n;
+        }
+        if (m > n && empty_cell(E, V, b, m) != cell)
+            m--;                /* rounding at the exit */
+        if (m > n && empty_cell(E, V, b, m) == cell)
+            n = m + 1;
+        else
+            n++;
+    }
+    *check = ne;
+    return ne;
+}
+
 /* acc = acc over c: the one compositing step of every image. */
-static inline void over(float *acc, const float *c, int PS)
+static FORCE_INLINE void over(float *acc, const float *c, const int PS)
 {
     const float t = 1.0f - acc[PS - 1];
     int ch;
@@ -275,7 +433,7 @@ static inline void over(float *acc, const float *c, int PS)
 }
 
 /* acc = c over acc: a contribution in front of what acc holds. */
-static inline void under(float *acc, const float *c, int PS)
+static FORCE_INLINE void under(float *acc, const float *c, const int PS)
 {
     const float t = 1.0f - c[PS - 1];
     int ch;
@@ -404,10 +562,10 @@ typedef struct {
     float acc[4];
 } RcRun;
 
-static inline void run_flush(const RcJob *J, const RcTarget *T, RcRun *r,
-                             int y, RcCount *k, int e)
+static FORCE_INLINE void run_flush(const RcJob *J, const RcTarget *T,
+                                   RcRun *r, int y, RcCount *k, int e,
+                                   const int PS)
 {
-    const int PS = J->PS;
     if (r->col != INT_MIN && !r->dead && r->col >= 0 && r->col < J->W &&
         r->acc[PS - 1] > 0.0f) {
         float *px = T->img + ((size_t)y * J->W + r->col) * PS;
@@ -424,10 +582,10 @@ static inline void run_flush(const RcJob *J, const RcTarget *T, RcRun *r,
     r->col = INT_MIN;
 }
 
-static inline void run_open(const RcJob *J, const RcTarget *T, RcRun *r,
-                            int col, int y, RcCount *k)
+static FORCE_INLINE void run_open(const RcJob *J, const RcTarget *T,
+                                  RcRun *r, int col, int y, RcCount *k,
+                                  const int PS)
 {
-    const int PS = J->PS;
     int ch;
     r->col = col;
     r->dead = 0;
@@ -451,32 +609,33 @@ static inline void run_open(const RcJob *J, const RcTarget *T, RcRun *r,
  * its pixel opaque is merged at once and the rest of its samples are
  * dropped, as the right ray itself would stop there (the test is the
  * merge's own arithmetic, so an exact eye stops where it would). */
-static inline void run_add(const RcJob *J, const RcTarget *T, RcRun *r,
-                           const float *c, int y, RcCount *k, int e)
+static FORCE_INLINE void run_add(const RcJob *J, const RcTarget *T,
+                                 RcRun *r, const float *c, int y, RcCount *k,
+                                 int e, const int PS)
 {
-    const int PS = J->PS;
     if (r->dead)
         return;
     over(r->acc, c, PS);
     if (T->fwd && r->base + r->acc[PS - 1] * (1.0f - r->base) >=
                       J->V->maxop) {
         const int col = r->col;
-        run_flush(J, T, r, y, k, e);
+        run_flush(J, T, r, y, k, e, PS);
         r->col = col;
         r->dead = 1;
     }
 }
 
 /* Point or segment re-projection (and the plain ray cast: no targets). */
-static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
+static FORCE_INLINE void cast_ray_reproject(RcJob *J, int x, int y,
+                                            RcCount *k, const int PS)
 {
     const RcVolume *V = J->V;
     const RcEye *E = J->E;
-    const int PS = J->PS, nt = J->ntargets;
+    const int nt = J->ntargets;
     const int segment = J->method == VP_RAYCAST_SEGMENT;
     const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
     double b[3];
-    int nb, ne, n, e, ch;
+    int nb, ne, n, e, ch, check = INT_MIN;
     float acc[4] = { 0.0f, 0.0f, 0.0f, 0.0f }, c[4];
     int64_t d0[2] = { 0, 0 };
     RcRun run[2];
@@ -493,7 +652,14 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
      * its own: its rays never stop) */
     for (n = nb; n < ne; n++) {
         int lterm = 0;
-        ray_sample(E, V, b, n, c);
+        if (V->empty != NULL && n >= check) {
+            const int m = empty_until(E, V, b, n, ne, &check);
+            if (m > n) {
+                n = m - 1;
+                continue;
+            }
+        }
+        ray_sample(E, V, b, n, c, PS);
         k->samples++;
         if (!(c[PS - 1] > V->minop))
             continue;
@@ -507,12 +673,12 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
             RcTarget *T = &J->tg[e];
             if (segment) {
                 if (n >= run[e].end) {
-                    run_flush(J, T, &run[e], y, k, e);
+                    run_flush(J, T, &run[e], y, k, e, PS);
                     run_open(J, T, &run[e], target_col(x, d0[e], T->dx, n),
-                             y, k);
+                             y, k, PS);
                     run[e].end = next_change(d0[e], T->dx, n);
                 }
-                run_add(J, T, &run[e], c, y, k, e);
+                run_add(J, T, &run[e], c, y, k, e, PS);
             } else if (T->fwd) {
                 const int col = target_col(x, d0[e], T->dx, n);
                 float *px;
@@ -529,10 +695,10 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
                 /* back to front: one run per pixel, merged "under" */
                 const int col = target_col(x, d0[e], T->dx, n);
                 if (col != run[e].col) {
-                    run_flush(J, T, &run[e], y, k, e);
-                    run_open(J, T, &run[e], col, y, k);
+                    run_flush(J, T, &run[e], y, k, e, PS);
+                    run_open(J, T, &run[e], col, y, k, PS);
                 }
-                run_add(J, T, &run[e], c, y, k, e);
+                run_add(J, T, &run[e], c, y, k, e, PS);
             }
         }
         if (lterm) {
@@ -542,7 +708,7 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
         }
     }
     for (e = 0; e < nt; e++)
-        run_flush(J, &J->tg[e], &run[e], y, k, e);
+        run_flush(J, &J->tg[e], &run[e], y, k, e, PS);
     /* behind it (left-eye mode: one target, front to back): the left ray
      * goes on for the right eye only, sample by sample so that the right
      * pixel stops on its own, jumping over segments whose right pixel is
@@ -553,15 +719,25 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
         n++;
         while (n < ne) {
             const int col = target_col(x, d0[0], T->dx, n);
-            float *px = row + (size_t)col * PS;
-            if (col < 0 || col >= J->W || px[PS - 1] >= V->maxop) {
+            /* off the row, row + col would already be undefined (fuzz_render
+             * found it, test/corpus/render-raycast-offrow.rnd) */
+            float *px = col >= 0 && col < J->W ? row + (size_t)col * PS
+                                               : NULL;
+            if (px == NULL || px[PS - 1] >= V->maxop) {
                 const int64_t m = next_change(d0[0], T->dx, n);
-                if (col >= 0 && col < J->W)
+                if (px != NULL)
                     k->skipped++;
                 n = m >= ne ? ne : (int)m;
                 continue;
             }
-            ray_sample(E, V, b, n, c);
+            if (V->empty != NULL && n >= check) {
+                const int m = empty_until(E, V, b, n, ne, &check);
+                if (m > n) {
+                    n = m;
+                    continue;
+                }
+            }
+            ray_sample(E, V, b, n, c, PS);
             k->samples++;
             if (c[PS - 1] > V->minop) {
                 over(px, c, PS);
@@ -578,32 +754,86 @@ static void cast_ray_reproject(RcJob *J, int x, int y, RcCount *k)
     (void)ch;
 }
 
-/* Linearly-interpolated re-projection of one scanline (section 4): the
- * right-eye sample n between two neighbouring rendered rays is their
- * samples n mixed by where the target pixel lies between them.  prev
- * holds the previous ray's samples (and zeros where it had none). */
-static void cast_row_linear(RcJob *J, int y, float *prev, float *cur,
-                            RcCount *k)
+/* First sample after n whose fix_ceil(p0 + m dx) differs from n's. */
+static inline int64_t next_ceil_change(int64_t p0, int64_t dx, int n)
+{
+    const int64_t c = fix_ceil(p0 + n * dx);
+    if (dx > 0)                 /* once p0 + m dx > c ONE */
+        return (c * FIX_ONE - p0) / dx + 1;
+    if (dx < 0)                 /* once p0 + m dx <= (c - 1) ONE */
+        return ceildiv(p0 - (c - 1) * FIX_ONE, -dx);
+    return INT64_MAX;
+}
+
+/* The run of target pixel X among a ray pair's two open runs; a run whose
+ * pixel the pair no longer covers ([Xlo, Xhi)) is merged and reused.  A
+ * pixel's samples from one pair are consecutive (the pair's interval
+ * moves monotonically with depth), so each pixel gets one run per pair. */
+static FORCE_INLINE RcRun *lin_run(const RcJob *J, const RcTarget *T,
+                                   RcRun *run, int X, int Xlo, int Xhi, int y,
+                                   RcCount *k, int e, const int PS)
+{
+    int i;
+    if (run[0].col == X)
+        return &run[0];
+    if (run[1].col == X)
+        return &run[1];
+    i = run[0].col >= Xlo && run[0].col < Xhi;
+    run_flush(J, T, &run[i], y, k, e, PS);
+    run_open(J, T, &run[i], X, y, k, PS);
+    return &run[i];
+}
+
+/* Linearly-interpolated re-projection of one scanline (section 4).  Rays
+ * run in the scan order (right to left when the disparity grows with
+ * depth), and prev, the 1-D array of the paper, keeps the previous ray's
+ * samples.  Target pixel X between the positions pa (this ray's sample n)
+ * and pb (the previous ray's) gets their mix with the weight of X's place
+ * between them: the sample a right ray would take where it crosses the
+ * depth plane n, as a linear function of the two neighbours.  The left
+ * samples are kept as sampled (not zeroed below VP_MIN_VOXEL_OPACITY):
+ * the threshold is applied to the interpolated sample, as the target
+ * eye's own ray applies it to its own; thresholding before interpolating
+ * dims every shell edge.  Within one pair the covered pixel changes only
+ * every d_img/(d_ray sin(angle)) samples, and its samples are
+ * accumulated in a run merged once (as segment composition).  After the
+ * rendered ray terminates, a sample is taken only if one of the pixels
+ * it feeds (in this pair or the next) is not opaque, a test made once
+ * per segment. */
+static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
+                                         float *cur, RcCount *k, const int PS)
 {
     const RcVolume *V = J->V;
     const RcEye *E = J->E;
-    const int PS = J->PS;
-    RcTarget *T = &J->tg[0];
-    int pnb = 0, pne = 0, havep = 0, xp = 0, x;
-    int64_t pd0 = 0;
+    const int nt = J->ntargets;
+    const int zero_skips = V->minop >= 0.0f;
+    int pnb = 0, pne = 0, havep = 0, xp = 0, x, e;
+    int64_t pd0[2] = { 0, 0 };
     const int xs = J->dir > 0 ? J->x0 : J->x1 - 1;
 
     for (x = xs; x >= J->x0 && x < J->x1; x += J->dir) {
         const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
         double b[3];
-        int nb, ne, n, lo, hi, lterm = 0, ch;
+        int nb, ne, n, lo, hi, lterm = 0, ch, i;
+        int zero_end = INT_MIN;   /* samples below it are known 0 */
+        int check = INT_MIN;      /* the next empty-space test */
+        int64_t skip_end = INT64_MIN; /* after termination: not needed */
         float acc[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
-        const int64_t d0 = target_d0(T, E, x, y);
-        const int64_t dnext = target_d0(T, E, x + J->dir, y);
-        float *row = T->img + (size_t)y * J->W * PS;
-        /* both rays move by dx per sample: their distance is constant */
-        const int64_t span = ((int64_t)xp - x) * FIX_ONE + pd0 - d0;
-        const double inv_span = span != 0 ? 1.0 / (double)span : 0.0;
+        int64_t d0[2] = { 0, 0 }, span[2] = { 0, 0 }, nspan = 0;
+        double inv_span[2] = { 0.0, 0.0 };
+        RcRun run[2][2];
+
+        for (e = 0; e < nt; e++) {
+            const RcTarget *T = &J->tg[e];
+            d0[e] = target_d0(T, E, x, y);
+            /* both rays move by dx per sample: their distance is fixed */
+            span[e] = ((int64_t)xp - x) * FIX_ONE + pd0[e] - d0[e];
+            inv_span[e] = span[e] != 0 ? 1.0 / (double)span[e] : 0.0;
+            run[e][0].col = run[e][1].col = INT_MIN;
+        }
+        if (J->direct)
+            nspan = (int64_t)J->dir * FIX_ONE +
+                    target_d0(&J->tg[0], E, x + J->dir, y) - d0[0];
 
         ray_setup(E, V, x, y, b, &nb, &ne);
         if (nb < ne && inside)
@@ -619,80 +849,119 @@ static void cast_row_linear(RcJob *J, int y, float *prev, float *cur,
             const float *p = prev + (size_t)n * PS;
             const int have_c = n >= nb && n < ne;
             const int have_p = havep && n >= pnb && n < pne;
-            /* target positions of this and the previous ray's sample */
-            const int64_t pa = (int64_t)x * FIX_ONE + d0 + n * T->dx;
-            const int64_t pb = (int64_t)xp * FIX_ONE + pd0 + n * T->dx;
-            int64_t qlo, qhi;
-            int64_t X;
-            if (have_c && lterm) {
-                /* after termination: sample only if a pixel this sample
-                 * feeds (with either neighbour) can still take it */
-                const int64_t pc = (int64_t)(x + J->dir) * FIX_ONE + dnext +
-                                   n * T->dx;
-                int64_t a0 = pa < pc ? pa : pc, a1 = pa < pc ? pc : pa;
-                int needed = 0;
-                if (havep) {
-                    if (pb < a0) a0 = pb;
-                    if (pb > a1) a1 = pb;
-                }
-                for (X = fix_ceil(a0); X * FIX_ONE < a1; X++)
-                    if (X >= 0 && X < J->W &&
-                        row[(size_t)X * PS + PS - 1] < V->maxop) {
-                        needed = 1;
-                        break;
-                    }
-                if (!needed) {
-                    k->skipped++;
+            if (zero_skips && have_c && n < zero_end) {
+                /* in empty space on this ray: where the previous ray's
+                 * samples are 0 too there is nothing to do (as below, in
+                 * a tight loop) */
+                int m = n;
+                while (m < zero_end &&
+                       (!(havep && m >= pnb && m < pne) ||
+                        prev[(size_t)m * PS + PS - 1] == 0.0f)) {
                     for (ch = 0; ch < PS; ch++)
-                        c[ch] = 0.0f;
+                        cur[(size_t)m * PS + ch] = 0.0f;
+                    m++;
+                }
+                if (m > n) {
+                    n = m - 1;
                     continue;
                 }
             }
             if (have_c) {
-                ray_sample(E, V, b, n, c);
-                k->samples++;
-                if (!(c[PS - 1] > V->minop)) {
-                    for (ch = 0; ch < PS; ch++)
-                        c[ch] = 0.0f;
-                } else if (!lterm) {
-                    over(acc, c, PS);
-                    if (inside)
-                        k->lcomp++;
-                    if (acc[PS - 1] >= V->maxop) {
-                        lterm = 1;
-                        if (inside)
-                            k->term++;
+                int take = n >= zero_end;
+                if (take && V->empty != NULL && n >= check) {
+                    zero_end = empty_until(E, V, b, n, ne, &check);
+                    take = zero_end <= n;
+                }
+                if (take && lterm) {
+                    /* the pixels this sample feeds: [min, max) of its
+                     * position and the two neighbours' */
+                    const RcTarget *T = &J->tg[0];
+                    const int64_t p0 = (int64_t)x * FIX_ONE + d0[0];
+                    const int64_t pa = p0 + n * T->dx;
+                    int64_t a0 = pa, a1 = pa, o0 = 0, o1 = 0, X;
+                    int needed = 0;
+                    if (havep) {
+                        if (span[0] < 0) o0 = span[0]; else o1 = span[0];
+                    }
+                    if (nspan < o0) o0 = nspan;
+                    if (nspan > o1) o1 = nspan;
+                    a0 += o0;
+                    a1 += o1;
+                    if (n < skip_end) {
+                        take = 0;
+                    } else {
+                        for (X = fix_ceil(a0); X * FIX_ONE < a1; X++)
+                            if (X >= 0 && X < J->W &&
+                                T->img[((size_t)y * J->W + X) * PS + PS - 1] <
+                                    V->maxop) {
+                                needed = 1;
+                                break;
+                            }
+                        if (!needed) {
+                            /* until the pixel set changes */
+                            const int64_t m0 = next_ceil_change(p0 + o0,
+                                                                T->dx, n);
+                            const int64_t m1 = next_ceil_change(p0 + o1,
+                                                                T->dx, n);
+                            skip_end = m0 < m1 ? m0 : m1;
+                            k->skipped++;
+                            take = 0;
+                        }
                     }
                 }
-            } else {
-                for (ch = 0; ch < PS; ch++)
-                    c[ch] = 0.0f;
+                if (take) {
+                    ray_sample(E, V, b, n, c, PS);
+                    k->samples++;
+                    if (J->direct && !lterm && c[PS - 1] > V->minop) {
+                        over(acc, c, PS);
+                        if (inside)
+                            k->lcomp++;
+                        if (acc[PS - 1] >= V->maxop) {
+                            lterm = 1;
+                            if (inside)
+                                k->term++;
+                        }
+                    }
+                } else {
+                    for (ch = 0; ch < PS; ch++)
+                        c[ch] = 0.0f;
+                }
             }
             if (!havep || (!have_p && !have_c))
                 continue;
-            /* the target pixels in [min, max) of the two positions */
-            qlo = pa < pb ? pa : pb;
-            qhi = pa < pb ? pb : pa;
-            for (X = fix_ceil(qlo); X * FIX_ONE < qhi; X++) {
-                float s[4] = { 0.0f, 0.0f, 0.0f, 0.0f }, *px;
-                float w;
-                if (X < 0 || X >= J->W)
-                    continue;
-                px = row + (size_t)X * PS;
-                if (px[PS - 1] >= V->maxop) {
-                    k->skipped++;
-                    continue;
+            /* two transparent samples mix to one that is skipped: the
+             * pair's runs need not even be looked at (a run's merge may
+             * come later, but into its own pixel, in the same order) */
+            if (zero_skips && (!have_c || c[PS - 1] == 0.0f) &&
+                (!have_p || p[PS - 1] == 0.0f))
+                continue;
+            for (e = 0; e < nt; e++) {
+                const RcTarget *T = &J->tg[e];
+                const int64_t pa = (int64_t)x * FIX_ONE + d0[e] + n * T->dx;
+                const int64_t pb = pa + span[e];
+                const int Xlo = (int)fix_ceil(pa < pb ? pa : pb);
+                const int Xhi = (int)fix_ceil(pa < pb ? pb : pa);
+                int X;
+                for (X = Xlo; X < Xhi; X++) {
+                    RcRun *r = lin_run(J, T, run[e], X, Xlo, Xhi, y, k, e,
+                                       PS);
+                    float s[4], w;
+                    if (r->dead)
+                        continue;
+                    w = (float)((double)((int64_t)X * FIX_ONE - pa) *
+                                inv_span[e]);
+                    for (ch = 0; ch < PS; ch++)
+                        s[ch] = (have_c ? c[ch] * (1.0f - w) : 0.0f) +
+                                (have_p ? p[ch] * w : 0.0f);
+                    if (!(s[PS - 1] > V->minop))
+                        continue;
+                    run_add(J, T, r, s, y, k, e, PS);
                 }
-                w = (float)((double)(X * FIX_ONE - pa) * inv_span);
-                for (ch = 0; ch < PS; ch++)
-                    s[ch] = (have_c ? c[ch] * (1.0f - w) : 0.0f) +
-                            (have_p ? p[ch] * w : 0.0f);
-                if (!(s[PS - 1] > V->minop))
-                    continue;
-                over(px, s, PS);
-                k->tcomp[0]++;
             }
         }
+        for (e = 0; e < nt; e++)
+            for (i = 0; i < 2; i++)
+                run_flush(J, &J->tg[e], &run[e][i], y, k, e, PS);
         if (inside && J->image != NULL)
             store_pixel(J->image + (size_t)y * J->scan + (size_t)x * J->bpp,
                         J->type, J->CH, acc);
@@ -706,8 +975,36 @@ static void cast_row_linear(RcJob *J, int y, float *prev, float *cur,
         pne = ne;
         havep = 1;
         xp = x;
-        pd0 = d0;
+        for (e = 0; e < nt; e++)
+            pd0[e] = d0[e];
     }
+}
+
+/* One row of a job with a constant sample size PS. */
+static FORCE_INLINE void cast_row(RcJob *J, int y, int index, RcCount *k,
+                                  const int PS)
+{
+    int x;
+    if (J->ntargets >= 1 && J->method == VP_RAYCAST_LINEAR) {
+        float *s = J->scratch + (size_t)index * 2 * J->E->nmax * PS;
+        cast_row_linear(J, y, s, s + (size_t)J->E->nmax * PS, k, PS);
+    } else if (J->dir > 0) {
+        for (x = J->x0; x < J->x1; x++)
+            cast_ray_reproject(J, x, y, k, PS);
+    } else {
+        for (x = J->x1 - 1; x >= J->x0; x--)
+            cast_ray_reproject(J, x, y, k, PS);
+    }
+}
+
+static void cast_row_2(RcJob *J, int y, int index, RcCount *k)
+{
+    cast_row(J, y, index, k, 2);
+}
+
+static void cast_row_4(RcJob *J, int y, int index, RcCount *k)
+{
+    cast_row(J, y, index, k, 4);
 }
 
 static void cast_part(void *arg, int index, int count)
@@ -716,21 +1013,14 @@ static void cast_part(void *arg, int index, int count)
     RcCount *k = &J->cnt[index];
     const int y0 = (int)((long long)J->H * index / count);
     const int y1 = (int)((long long)J->H * (index + 1) / count);
-    int y, x;
+    int y;
 
     memset(k, 0, sizeof(*k));
     for (y = y0; y < y1; y++) {
-        if (J->ntargets == 1 && J->method == VP_RAYCAST_LINEAR) {
-            float *s = J->scratch + (size_t)index * 2 * J->E->nmax * J->PS;
-            cast_row_linear(J, y, s, s + (size_t)J->E->nmax * J->PS, k);
-            continue;
-        }
-        if (J->dir > 0)
-            for (x = J->x0; x < J->x1; x++)
-                cast_ray_reproject(J, x, y, k);
+        if (J->PS == 2)
+            cast_row_2(J, y, index, k);
         else
-            for (x = J->x1 - 1; x >= J->x0; x--)
-                cast_ray_reproject(J, x, y, k);
+            cast_row_4(J, y, index, k);
     }
 }
 
@@ -867,7 +1157,7 @@ vpResult vpRenderRayCast(vpContext *vpc)
     if ((r = build_volume(vpc, vpc->raycast_step, &V)) != VP_OK)
         return r;
     r = cast_mono(vpc, &V, vm, vpc->image, RC_MONO_LEFT);
-    vp_free(vpc, V.vox);
+    volume_free(vpc, &V);
     vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
     return r;
 }
@@ -994,8 +1284,6 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
         RcTarget *T = &J.tg[e];
         T->fwd = T->dx == 0 || (T->dx > 0) == (J.dir < 0);
     }
-    if (middle && J.method == VP_RAYCAST_LINEAR)
-        J.method = VP_RAYCAST_SEGMENT;      /* see vpRenderRayCast(3) */
     for (e = 0; e < 2; e++) {
         fimg[e] = vp_calloc(vpc, (size_t)W * H * V.PS * sizeof(float),
                             "ray-cast eye");
@@ -1011,7 +1299,7 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
         J.tg[0].img = fimg[1];
         J.image = left_image;
     }
-    if (J.ntargets == 1 && J.method == VP_RAYCAST_LINEAR) {
+    if (J.method == VP_RAYCAST_LINEAR) {
         J.scratch = vp_alloc(vpc, (size_t)J.nparts * 2 * E.nmax * V.PS *
                                       sizeof(float), "ray-cast rays");
         if (J.scratch == NULL) {
@@ -1038,7 +1326,7 @@ done:
     vp_free(vpc, fimg[0]);
     vp_free(vpc, fimg[1]);
     eye_free(vpc, &E);
-    vp_free(vpc, V.vox);
+    volume_free(vpc, &V);
     vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
     return r;
 }

@@ -194,6 +194,7 @@ struct _vp_context {
     int stereo_renderer;        /* VP_RENDERER_* */
     int raycast_method;         /* VP_RAYCAST_POINT.. */
     double raycast_step;        /* d_ray in voxels */
+    int raycast_skip_empty;     /* VP_RAYCAST_SKIP_EMPTY */
     long long rc_left_composites, rc_right_composites, rc_rays,
         rc_terminated, rc_samples, rc_skipped;
     /* end of ray casting */

@@ -3,7 +3,8 @@
  * (VP_STEREO_RENDERER = VP_RENDERER_RAYCAST): options and bad input,
  * every pixel type, agreement with the shear-warp image, angle 0, the
  * exact eyes, each re-projection method against the separately ray-cast
- * right eye, the composite counts, thread independence.
+ * right eye, the composite counts, thread independence, empty-space
+ * skipping (bit-identical images with and without it).
  *
  * Most checks use a small built-in volume (32^3 smooth field with three
  * iso-shells) at 64x64; brainsmall (skipped without /work/shared) at
@@ -451,15 +452,80 @@ static void test_threads(void **state)
     (void)state;
     assert_int_equal(vpEnable(vpc, VP_DEPTH_CUE, 1), VP_OK);
     assert_int_equal(vpSetDepthCueing(vpc, 1.2, 0.8), VP_OK);
-    for (m = 0; m < 3; m++) {
+    for (m = 0; m < 6; m++) {
+        const int mode = m < 3 ? VP_STEREO_LEFT_EYE : VP_STEREO_MIDDLE_EYE;
         assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
-        rc_stereo(vpc, VP_STEREO_LEFT_EYE, methods[m], 2.0, l1, r1, NS * 3);
+        rc_stereo(vpc, mode, methods[m % 3], 2.0, l1, r1, NS * 3);
         assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 3), VP_OK);
-        rc_stereo(vpc, VP_STEREO_LEFT_EYE, methods[m], 2.0, l3, r3, NS * 3);
+        rc_stereo(vpc, mode, methods[m % 3], 2.0, l3, r3, NS * 3);
         assert_memory_equal(l1, l3, NS * 3);
         assert_memory_equal(r1, r3, NS * 3);
     }
     small_free(s);
+}
+
+/*
+ * Empty-space skipping (VP_RAYCAST_SKIP_EMPTY) changes no pixel: every
+ * mode and method, grey and RGB with depth cueing, several threads, and
+ * VP_MIN_VOXEL_OPACITY -1 (where zero samples count, so nothing may be
+ * skipped); with it fewer samples are taken.
+ */
+static void test_skip_empty(void **state)
+{
+    small_vol *s[2] = { small_create(0, 0.5), small_create(1, 0.5) };
+    static unsigned char l0[NS * 3], r0[NS * 3], l1[NS * 3], r1[NS * 3];
+    static const int modes[3] = { VP_STEREO_SEPARATE, VP_STEREO_LEFT_EYE,
+                                  VP_STEREO_MIDDLE_EYE };
+    int c, mode, m, pass;
+    (void)state;
+    assert_int_equal(geti(s[0]->vpc, VP_RAYCAST_SKIP_EMPTY), 1);
+    assert_int_equal(vpSeti(s[0]->vpc, VP_RAYCAST_SKIP_EMPTY, 2),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(vpSeti(s[0]->vpc, VP_RAYCAST_SKIP_EMPTY, -1),
+                     VPERROR_BAD_VALUE);
+    assert_int_equal(geti(s[0]->vpc, VP_RAYCAST_SKIP_EMPTY), 1);
+    assert_int_equal(vpEnable(s[1]->vpc, VP_DEPTH_CUE, 1), VP_OK);
+    assert_int_equal(vpSetDepthCueing(s[1]->vpc, 1.2, 0.8), VP_OK);
+    assert_int_equal(vpSeti(s[1]->vpc, VP_NUM_THREADS, 2), VP_OK);
+    for (pass = 0; pass < 3; pass++)
+        for (c = 0; c < (pass == 0 ? 2 : 1); c++) {
+            vpContext *vpc = s[c]->vpc;
+            const size_t n = (size_t)NS * (c ? 3 : 1);
+            if (pass == 1)
+                assert_int_equal(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, -1.0),
+                                 VP_OK);
+            if (pass == 2) {
+                /* every left ray terminated early */
+                assert_int_equal(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.01),
+                                 VP_OK);
+                small_set_opacity(s[c], 1.0);
+                assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.5), VP_OK);
+            }
+            for (mode = 0; mode < 3; mode++)
+                for (m = 0; m < 3; m++) {
+                    int n0, n1;
+                    assert_int_equal(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, 0),
+                                     VP_OK);
+                    rc_stereo(vpc, modes[mode], methods[m], 2.0, l0, r0, n);
+                    n0 = geti(vpc, VP_RAYCAST_SAMPLES);
+                    assert_int_equal(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, 1),
+                                     VP_OK);
+                    rc_stereo(vpc, modes[mode], methods[m], 2.0, l1, r1, n);
+                    n1 = geti(vpc, VP_RAYCAST_SAMPLES);
+                    if (memcmp(l0, l1, n) != 0 || memcmp(r0, r1, n) != 0)
+                        fail_msg("pass %d %s mode %d %s: skipping changed "
+                                 "%zu left, %zu right bytes", pass,
+                                 c ? "rgb" : "grey", mode, method_names[m],
+                                 tu_count_diff(l0, l1, n),
+                                 tu_count_diff(r0, r1, n));
+                    if (pass == 1)
+                        assert_int_equal(n1, n0);   /* nothing skippable */
+                    else
+                        assert_true(n1 < n0);
+                }
+        }
+    small_free(s[0]);
+    small_free(s[1]);
 }
 
 /*
@@ -518,10 +584,21 @@ static void test_quality_small(void **state)
     small_vol *s = small_create(0, 0.5);
     quality q;
     (void)state;
+    /* 1 degree: disparities under a pixel almost everywhere, the case
+     * where thresholding left samples before interpolating made linear
+     * worse than point (doc/raycast.md) */
+    measure(s->vpc, 1.0, L, R, L2, R2, SW, SW, &q, "built-in");
+    /* nearest re-projection returns the left image here (measured: point
+     * = segment = copying, 45.26 dB); linear 51.14 dB, SSIM 0.99786, max
+     * 9 */
+    assert_true(q.psnr[0] >= q.copy - 0.01);
+    assert_true(q.psnr[1] >= q.psnr[0] - 0.05);
+    assert_true(q.psnr[2] >= q.psnr[0] + 5.0 && q.psnr[2] >= 50.6);
+    assert_true(q.ssim[2] >= 0.9975 && q.maxerr[2] <= 12);
     measure(s->vpc, 2.0, L, R, L2, R2, SW, SW, &q, "built-in");
     check_order(&q);
     /* measured: point and segment 40.16 dB, SSIM 0.9870, max 23; linear
-     * 48.63 dB, 0.9968, max 9; copying the left eye 39.81 dB */
+     * 48.34 dB, 0.9968, max 9; copying the left eye 39.81 dB */
     assert_true(q.psnr[0] >= 39.6 && q.psnr[1] >= 39.6);
     assert_true(q.ssim[0] >= 0.985 && q.ssim[1] >= 0.985);
     assert_true(q.maxerr[0] <= 28 && q.maxerr[1] <= 28);
@@ -588,6 +665,7 @@ static void test_brain(void **state)
     tu_brain *b = brain_small(0.5);
     quality q;
     double p;
+    int m;
     (void)state;
     if (b == NULL) {
         print_message("# brainsmall.den not found: skipping\n");
@@ -608,7 +686,7 @@ static void test_brain(void **state)
     measure(b->vpc, 3.0, BL, BR, BL2, BR2, BW, BW, &q, "brainsmall");
     check_order(&q);
     /* measured: point and segment 35.16 dB, SSIM 0.9625, max 46; linear
-     * 36.97 dB, 0.9717, max 38; copying the left eye 29.90 dB */
+     * 36.95 dB, 0.9716, max 38; copying the left eye 29.90 dB */
     assert_true(q.psnr[0] >= 34.6 && q.psnr[1] >= 34.6);
     assert_true(q.ssim[0] >= 0.958 && q.ssim[1] >= 0.958);
     assert_true(q.maxerr[0] <= 54 && q.maxerr[1] <= 54);
@@ -619,16 +697,25 @@ static void test_brain(void **state)
     assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
     rc_stereo(b->vpc, VP_STEREO_SEPARATE, VP_RAYCAST_SEGMENT, 3.0, BL2, BR2,
               NB);
-    rc_stereo(b->vpc, VP_STEREO_MIDDLE_EYE, VP_RAYCAST_SEGMENT, 3.0, BL, BR,
-              NB);
     {
-        const double pl = tu_psnr(BL, BL2, NB), pr = tu_psnr(BR, BR2, NB);
         const double copy = tu_psnr(BL2, BR2, NB);
-        print_message("# brainsmall middle eye: left %.2f right %.2f dB "
-                      "(copy %.2f)\n", pl, pr, copy);
-        /* measured 34.47 / 33.73 dB at 72x72, 35.22 / 35.26 at 96x96 */
-        assert_true(fabs(pl - pr) <= 1.0);
-        assert_true(pl >= copy + 3.0 && pr >= copy + 3.0);
+        double pl[3], pr[3];
+        for (m = 0; m < 3; m++) {
+            rc_stereo(b->vpc, VP_STEREO_MIDDLE_EYE, methods[m], 3.0, BL, BR,
+                      NB);
+            pl[m] = tu_psnr(BL, BL2, NB);
+            pr[m] = tu_psnr(BR, BR2, NB);
+            print_message("# brainsmall middle eye %-7s: left %.2f right "
+                          "%.2f dB (copy %.2f)\n", method_names[m], pl[m],
+                          pr[m], copy);
+            /* balanced, and far better than copying */
+            assert_true(fabs(pl[m] - pr[m]) <= 1.0);
+            assert_true(pl[m] >= copy + 3.0 && pr[m] >= copy + 3.0);
+        }
+        /* the interpolation helps both eyes: measured point and segment
+         * 34.47 / 33.73 dB, linear 36.08 / 36.05 dB */
+        assert_true(pl[2] > pl[1] && pr[2] > pr[1]);
+        assert_true(pl[2] >= 35.5 && pr[2] >= 35.5);
     }
     tu_brain_free(b);
 }
@@ -643,6 +730,7 @@ int main(void)
         cmocka_unit_test(test_angle_zero),
         cmocka_unit_test(test_exact_eyes),
         cmocka_unit_test(test_threads),
+        cmocka_unit_test(test_skip_empty),
         cmocka_unit_test(test_quality_small),
         cmocka_unit_test(test_composite_ratio),
         cmocka_unit_test(test_brain),
