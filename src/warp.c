@@ -829,11 +829,12 @@ void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
     if (j.ow <= 0 || j.oh <= 0)
         return;
     find_live(&j, &buf);
-    /* starting a thread costs tens of microseconds (more on a busy
-     * machine), 64K pixels about a hundred: smaller bands do not pay */
+    /* waking one of the context's threads costs some 5-11 microseconds
+     * here (creating one 35), 32K pixels about 40: smaller bands do not
+     * pay */
     n = vpc->num_threads;
-    if ((int64_t)n * 65536 > (int64_t)j.ow * j.oh)
-        n = (int)((int64_t)j.ow * j.oh / 65536);
+    if ((int64_t)n * 32768 > (int64_t)j.ow * j.oh)
+        n = (int)((int64_t)j.ow * j.oh / 32768);
     if (n > j.oh)
         n = j.oh;
     if (n < 1)
