@@ -276,7 +276,7 @@ test_test_scale_LDFLAGS = -no-install
 endif
 EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
-	test/fuzz
+	test/fuzz test/cmocka-filter.c
 
 TEST_EXTENSIONS = .sh
 VALGRIND =

@@ -1097,7 +1097,7 @@ static void job_run(RcJob *J, int what)
 {
     vpContext *vpc = J->vpc;
     int i;
-    vp_parallel(J->nparts, cast_part, J);
+    vp_parallel_pool(vpc, J->nparts, cast_part, J);
     for (i = 0; i < J->nparts; i++) {
         const RcCount *k = &J->cnt[i];
         switch (what) {
