@@ -31,7 +31,7 @@ link() {
     $CC $flags "$@" $srcs -lm -lpthread -o "$o"
 }
 
-targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_render"
+targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_oct fuzz_render"
 for t in $targets; do
     link "$out/$t" $san "$here/$t.c"
 done
@@ -50,7 +50,7 @@ run)
     for t in $targets; do
         case $t in
         fuzz_rv) pat='*.rv' ;; fuzz_cv) pat='*.cv' ;;
-        fuzz_vpc) pat='*.vpc' ;; *) pat='*.rnd' ;;
+        fuzz_vpc) pat='*.vpc' ;; fuzz_oct) pat='*.oct' ;; *) pat='*.rnd' ;;
         esac
         work="$out/corpus-$t"
         mkdir -p "$work"
