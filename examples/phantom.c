@@ -218,6 +218,13 @@ unsigned char *den_load(const char *path, int *xlen, int *ylen, int *zlen)
     count = (size_t)dims[0] * (size_t)dims[1] * (size_t)dims[2];
     if (length != (long)count)
         goto fail;
+    /* a header may claim up to 2 GB: allocate only what the file holds */
+    {
+        long here = ftell(f), end;
+        if (here < 0 || fseek(f, 0, SEEK_END) != 0 || (end = ftell(f)) < 0 ||
+            fseek(f, here, SEEK_SET) != 0 || (size_t)(end - here) < count)
+            goto fail;
+    }
 
     vol = malloc(count);
     if (vol == NULL)

@@ -3,7 +3,8 @@
  * through the same code the fuzz targets run (test/fuzz/fuzz_*.c are
  * included here): .rv through vpLoadRawVolume, .cv through
  * vpLoadClassifiedVolume, .vpc through vpLoadContext, .oct through
- * vpLoadMinMaxOctree and .rnd through the fuzzed-parameter pipeline.
+ * vpLoadMinMaxOctree, .den through the example programs' den_load and
+ * .rnd through the fuzzed-parameter pipeline.
  *
  * For every file: no crash; every result VP_OK or a VolPack error code,
  * recorded in the context; a refused file leaves the context as it was;
@@ -29,6 +30,9 @@ static void fz_fail_(const char *what, const char *file, int line);
 #undef FUZZ_NAME
 #define FUZZ_NAME fuzz_oct_one
 #include "fuzz/fuzz_oct.c"
+#undef FUZZ_NAME
+#define FUZZ_NAME fuzz_den_one
+#include "fuzz/fuzz_den.c"
 #undef FUZZ_NAME
 
 #include <dirent.h>
@@ -159,6 +163,11 @@ static void test_oct(void **state)
     (void)state;
     run_kind(".oct", fuzz_oct_one);
 }
+static void test_den(void **state)
+{
+    (void)state;
+    run_kind(".den", fuzz_den_one);
+}
 static void test_rnd(void **state)
 {
     (void)state;
@@ -172,6 +181,7 @@ int main(void)
         cmocka_unit_test(test_cv),
         cmocka_unit_test(test_vpc),
         cmocka_unit_test(test_oct),
+        cmocka_unit_test(test_den),
         cmocka_unit_test(test_rnd),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -31,9 +31,14 @@ link() {
     $CC $flags "$@" $srcs -lm -lpthread -o "$o"
 }
 
-targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_oct fuzz_render"
+targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_oct fuzz_den fuzz_render"
 for t in $targets; do
-    link "$out/$t" $san "$here/$t.c"
+    case $t in
+    # the examples' .den reader
+    fuzz_den) link "$out/$t" $san -I"$top/examples" "$here/$t.c" \
+                  "$top/examples/phantom.c" ;;
+    *) link "$out/$t" $san "$here/$t.c" ;;
+    esac
 done
 echo "build.sh: built $targets in $out"
 
@@ -50,7 +55,8 @@ run)
     for t in $targets; do
         case $t in
         fuzz_rv) pat='*.rv' ;; fuzz_cv) pat='*.cv' ;;
-        fuzz_vpc) pat='*.vpc' ;; fuzz_oct) pat='*.oct' ;; *) pat='*.rnd' ;;
+        fuzz_vpc) pat='*.vpc' ;; fuzz_oct) pat='*.oct' ;;
+        fuzz_den) pat='*.den' ;; *) pat='*.rnd' ;;
         esac
         work="$out/corpus-$t"
         mkdir -p "$work"
