@@ -597,28 +597,17 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
         }                                                                  \
     } while (0)
 
-/* Nearest: add one sample to the open segment of pixel p of target t.
- * "over" into a per-segment accumulator: the segment's colour and opacity
- * are built without dividing by a transparency that can reach 0. */
-#define SEG_ADD(t, p)                                                      \
+/* Nearest: add one sample to the open segment of pixel p of target t,
+ * whose segment row is srow (the left eye's one target keeps it in a
+ * local of the row loop).  "over" into a per-segment accumulator: the
+ * segment's colour and opacity are built without dividing by a
+ * transparency that can reach 0. */
+#define SEG_ADD(t, srow, p)                                                \
     do {                                                                   \
-        float *sg_ = (t)->srow + (size_t)(p) * PS;                         \
+        float *sg_ = (srow) + (size_t)(p) * PS;                            \
         float st_ = 1.0f - sg_[KCH];                                       \
         if (sg_[KCH] == 0.0f)   /* opens: aa_ > minop >= 0 keeps it open */ \
             (t)->open[(t)->nopen++] = (t)->rowbase + (uint32_t)(p);        \
-        for (c_ = 0; c_ < KCH; c_++)                                       \
-            sg_[c_] += cc_[c_] * st_;                                      \
-        sg_[KCH] += aa_ * st_;                                             \
-    } while (0)
-
-/* the same for the left eye's one target, its segment row in a local */
-#define SEG_ADD0(p)                                                        \
-    do {                                                                   \
-        float *sg_ = srow0 + (size_t)(p) * PS;                             \
-        float st_ = 1.0f - sg_[KCH];                                       \
-        if (sg_[KCH] == 0.0f)                                              \
-            st->t[0].open[st->t[0].nopen++] =                              \
-                st->t[0].rowbase + (uint32_t)(p);                          \
         for (c_ = 0; c_ < KCH; c_++)                                       \
             sg_[c_] += cc_[c_] * st_;                                      \
         sg_[KCH] += aa_ * st_;                                             \
@@ -636,7 +625,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
             if ((CHECKED) ? ((p) >= t_->pmin && (p) <= t_->pmax &&         \
                              t_->tlnk[(p) + t_->qoff] == 0)                \
                           : target_run(st, t_, (p), KCH) == 0) {           \
-                SEG_ADD(t_, (p));                                          \
+                SEG_ADD(t_, t_->srow, (p));                                \
                 close_if_full(st, t_, (p), KCH);                           \
             }                                                              \
         }                                                                  \
@@ -684,7 +673,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
             if (direct && lnk[p] == 0) {                                   \
                 int full_ = 0;                                             \
                 COMPOSITE_DIRECT(p, full_ = 1);                            \
-                SEG_ADD0(p);                                               \
+                SEG_ADD(&st->t[0], srow0, (p));                            \
                 if (full_ && (p) >= st->t[0].pmin &&                       \
                     (p) <= st->t[0].pmax &&                                \
                     st->t[0].tlnk[(p) + st->t[0].qoff] == 0)               \
