@@ -110,7 +110,6 @@ int main(int argc, char **argv)
 {
     static RefScene scene;
     const char *den = NULL, *csv_path = NULL, *img_dir = NULL;
-    char den_buf[4096];
     int reps = 31, i, t, y, r;
     vpContext *vpc;
     FILE *csv = NULL;
@@ -135,17 +134,8 @@ int main(int argc, char **argv)
             den = argv[i];
         }
     }
-    if (den == NULL && (den = ref_default_den(den_buf, sizeof den_buf)) ==
-        NULL) {
-        fprintf(stderr, "bench_render: give the path of brainsmall.den "
-                "or set VOLPACK_SHARED\n");
-        return 2;
-    }
-
-    if (ref_load(&scene, den, 0) != 0) {
-        fprintf(stderr, "bench_render: cannot read %s\n", den);
-        return 1;
-    }
+    if ((i = ref_load_den(&scene, den, "bench_render")) != 0)
+        return i;
     times = malloc(sizeof(double) * (size_t)reps);
     for (t = 0; t < NTHR; t++)
         all[t] = malloc(sizeof(double) * (size_t)reps * NYAWS);

@@ -44,7 +44,6 @@ int main(int argc, char **argv)
     static const int yaws[] = { 30, 130 }, sizes[] = { 256, 512 };
     static RefScene scene;
     const char *den = NULL;
-    char den_buf[4096];
     int reps = 41, i, y, s, t;
     double *frame, *warp;
     vpContext *vpc;
@@ -64,16 +63,8 @@ int main(int argc, char **argv)
             den = argv[i];
         }
     }
-    if (den == NULL && (den = ref_default_den(den_buf, sizeof den_buf)) ==
-        NULL) {
-        fprintf(stderr, "bench_warp: give the path of brainsmall.den "
-                "or set VOLPACK_SHARED\n");
-        return 2;
-    }
-    if (ref_load(&scene, den, 0) != 0) {
-        fprintf(stderr, "bench_warp: cannot read %s\n", den);
-        return 1;
-    }
+    if ((i = ref_load_den(&scene, den, "bench_warp")) != 0)
+        return i;
     frame = malloc(sizeof(double) * (size_t)reps);
     warp = malloc(sizeof(double) * (size_t)reps);
     if (frame == NULL || warp == NULL) {

@@ -55,6 +55,21 @@ int ref_load(RefScene *s, const char *den, int phantom_n)
     return 0;
 }
 
+int ref_load_den(RefScene *s, const char *den, const char *prog)
+{
+    char buf[4096];
+    if (den == NULL && (den = ref_default_den(buf, sizeof buf)) == NULL) {
+        fprintf(stderr, "%s: give the path of brainsmall.den "
+                "or set VOLPACK_SHARED\n", prog);
+        return 2;
+    }
+    if (ref_load(s, den, 0) != 0) {
+        fprintf(stderr, "%s: cannot read %s\n", prog, den);
+        return 1;
+    }
+    return 0;
+}
+
 vpResult ref_layout(RefScene *s, int num_shade_fields)
 {
     const int vsize = (int)sizeof(RefVoxel);

@@ -61,6 +61,11 @@ const char *ref_default_den(char *buf, size_t size);
  * 0 on success, -1 if the file cannot be read or memory runs out. */
 int ref_load(RefScene *s, const char *den, int phantom_n);
 
+/* ref_load of den, or of ref_default_den()'s brainsmall when den is NULL,
+ * saying on stderr (as program prog) why it could not: 0, else the exit
+ * status for main (2: no path given, 1: the file cannot be read). */
+int ref_load_den(RefScene *s, const char *den, const char *prog);
+
 /* Creates the context unless s->vpc is already set, then declares the
  * volume, the voxel fields (num_shade_fields of them shade fields) and the
  * raw voxels. */
