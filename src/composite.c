@@ -89,6 +89,13 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
 #define KSTEREO 0
 #include "composite_body.h"
 
+#define KNAME comp_g1_r4
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 0
+#define KREC4 1
+#include "composite_body.h"
+
 #define KNAME comp_gn
 #define KCH 1
 #define KSHADE 1
@@ -254,15 +261,23 @@ static vpResult composite_shadowed(vpContext *vpc, const vpView *v,
     return VP_OK;
 }
 
+/* The record layout of the fixed-layout kernels: 4 bytes, colour at 0. */
+static int rec4(const vpContext *vpc)
+{
+    return vpc->cv->rle_bpv == 4 && vpc->field_offset[vpc->color_field] == 0;
+}
+
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib)
 {
-    const vpKernel kernel =
+    vpKernel kernel =
         mono_kernels[vp_kernel_shading(vpc)][vpc->color_channels == 3];
     const int n = band_threads(vpc, ib);
     vpShadow sh;
     vpResult r;
     int i;
+    if (kernel == comp_g1 && rec4(vpc))
+        kernel = comp_g1_r4;
     if ((r = vp_shadow_begin(vpc, v, &sh)) != VP_OK) {
         vp_shadow_end(vpc, &sh);
         return r;
@@ -695,6 +710,14 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define KEYES 1
 #include "composite_body.h"
 
+#define KNAME compsl_g1_r4
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 1
+#define KEYES 1
+#define KREC4 1
+#include "composite_body.h"
+
 #define KNAME compsl_gn
 #define KCH 1
 #define KSHADE 1
@@ -956,10 +979,12 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     }
     {
         /* (nearest: one target and a rendered eye, or two and none) */
-        const vpKernel kernel = stereo_kernels[st->linear ? 2
-                                               : st->direct ? 0 : 1]
-                                              [vp_kernel_shading(vpc)]
-                                              [vpc->color_channels == 3];
+        vpKernel kernel = stereo_kernels[st->linear ? 2
+                                         : st->direct ? 0 : 1]
+                                        [vp_kernel_shading(vpc)]
+                                        [vpc->color_channels == 3];
+        if (kernel == compsl_g1 && rec4(vpc))
+            kernel = compsl_g1_r4;
         const int n = band_threads(vpc, ka->ib);
         const int r = n > 1 ? stereo_bands(vpc, ka, kernel, n) : -1;
         if (r == 0)

@@ -11,6 +11,8 @@
  *   KEYES   (stereo) the number of targets, 1 or 2; 0: st->count
  *   KSHADOW 0 or 1: voxels lit through the shadow buffer of ka->sh
  *           (lookup shading, mono only)
+ *   KREC4   0 or 1: 4-byte records, colour at byte 0, opacity at byte 3
+ *           (the layout of VolPack's example voxel; ka's are ignored)
  *
  * The body walks the run-length slices front to back.  Each intermediate
  * scanline of a slice mixes two voxel scanlines ("top" j-1 and "bottom"
@@ -23,6 +25,9 @@
 
 #ifndef KEYES
 #define KEYES 0
+#endif
+#ifndef KREC4
+#define KREC4 0
 #endif
 #undef NEYES
 #define NEYES (KEYES ? KEYES : st->count)
@@ -106,8 +111,14 @@ static void KNAME(vpKArgs *ka)
     const vpView *v = ka->v;
     const vpRLE *rle = ka->rle;
     vpIntImage *ib = ka->ib;
+#if KREC4
+    /* the common record: a 2-byte colour field at 0, the opacity byte at
+     * 3; constants free three registers for the inner loop */
+    const int bpv = 4, bpv1 = 3, coff = 0;
+#else
     const int bpv = ka->bpv, bpv1 = ka->bpv - 1;
     const int coff = ka->color_off;
+#endif
     const unsigned cmax = ka->color_max;
 #if KSHADE == 1
     const int woff = ka->weight_off, nm = ka->nm;
@@ -303,3 +314,4 @@ static void KNAME(vpKArgs *ka)
 #undef KSTEREO
 #undef KEYES
 #undef KSHADOW
+#undef KREC4
