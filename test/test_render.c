@@ -37,6 +37,10 @@ typedef struct {
     unsigned char image[64 * 3 * 64 + 64 * 3 * 8];
 } scene;
 
+/* Every field a shading field (6-byte records: the general kernels), or
+ * only the normal (4-byte records, colour at 0: the fixed-layout ones). */
+static int scene_shade_fields = 4;
+
 static void make_scene(scene *s, int channels, int materials, double minop)
 {
     int x, y, z, i;
@@ -62,7 +66,9 @@ static void make_scene(scene *s, int channels, int materials, double minop)
                     (uint8_t)((x * 37 + y * 11 + z * 5) & 255);
             }
     assert_int_equal(vpSetVolumeSize(vpc, XL, YL, ZL), VP_OK);
-    assert_int_equal(vpSetVoxelSize(vpc, sizeof(voxel), 4, 4, 2), VP_OK);
+    assert_int_equal(vpSetVoxelSize(vpc, sizeof(voxel), 4,
+                                    materials > 1 ? 4 : scene_shade_fields,
+                                    2), VP_OK);
     assert_int_equal(vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX), VP_OK);
     assert_int_equal(vpSetVoxelField(vpc, 1, 1, 2, 255), VP_OK);
     assert_int_equal(vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX), VP_OK);
@@ -213,6 +219,9 @@ static void check_kernel(int channels, int materials, double minop,
     int vi, ti, axes_seen[3] = { 0, 0, 0 };
     long long comps1 = 0;
     make_scene(&s, channels, materials, minop);
+    /* the record layout the kernel choice depends on */
+    assert_int_equal(s.vpc->cv->rle_bpv,
+                     materials == 1 && scene_shade_fields == 1 ? 4 : 6);
     assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64 * 3,
                                 channels == 3 ? VP_RGB : VP_LUMINANCE), VP_OK);
     assert_int_equal(vpSetd(s.vpc, VP_MAX_RAY_OPACITY, maxop), VP_OK);
@@ -275,6 +284,19 @@ static void test_kernel_gray_one_material(void **state)
     check_kernel(1, 1, 0.05, 1.0, 0);
     check_kernel(1, 1, 0.0, 0.95, 1);
     check_kernel(1, 1, -1.0, 0.5, 0);
+}
+
+/* the same with 4-byte records, which one-material grey and RGB renders
+ * composite with the fixed-layout kernel (comp_g1_r4) */
+static void test_kernel_rec4(void **state)
+{
+    (void)state;
+    scene_shade_fields = 1;
+    check_kernel(1, 1, 0.05, 1.0, 0);
+    check_kernel(1, 1, 0.0, 0.95, 1);
+    check_kernel(1, 1, -1.0, 0.5, 0);
+    check_kernel(3, 1, 0.05, 0.95, 0);
+    scene_shade_fields = 4;
 }
 
 static void test_kernel_gray_materials(void **state)
@@ -545,6 +567,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kernel_gray_one_material),
+        cmocka_unit_test(test_kernel_rec4),
         cmocka_unit_test(test_kernel_gray_materials),
         cmocka_unit_test(test_kernel_rgb),
         cmocka_unit_test(test_warp_against_reference),
