@@ -7,6 +7,20 @@
 #include <pthread.h>
 #include <string.h>
 #include "vp_internal.h"
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
+/* The smallest float f with (double)f >= m: for every float x, x >= f
+ * exactly when (double)x >= m, so the per-sample opacity test can stay
+ * in float without changing a single decision. */
+static inline float vp_float_at_least(double m)
+{
+    float f = (float)m;
+    if ((double)f < m)
+        f = nextafterf(f, INFINITY);
+    return f;
+}
 
 /* Advances a run cursor by m voxel positions: whole runs at a time, the
  * data pointer by the non-transparent voxels passed.  Returns the new run
@@ -607,10 +621,45 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
                 px_[k_] += col_[k_] * tt_;                                 \
             px_[KCH] += a_ * tt_;                                          \
             tg_->composites++;                                              \
-            if (px_[KCH] >= maxop)                                         \
+            if (px_[KCH] >= maxopf)                                         \
                 tg_->tlnk[q_] = 1;                                          \
         }                                                                  \
     } while (0)
+
+/* Grey left eye: "over" of one sample into rendered pixel px and into
+ * its open segment sg in one pass, as the four lanes (pixel colour,
+ * opacity, segment colour, opacity) of one vector.  Lane by lane the same
+ * IEEE single operations in the same order as COMPOSITE_DIRECT and
+ * SEG_ADD (a product, then a sum; no contraction), so the rendered eye
+ * stays bit-identical to a mono render while the segment costs a few
+ * instructions instead of a second scalar composite.  Returns whether
+ * the pixel reached maxopf; *opens whether the segment was empty. */
+static inline __attribute__((always_inline)) int
+fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
+{
+#if defined(__SSE2__)
+    __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)px);
+    v = _mm_loadh_pi(v, (const __m64 *)(void *)sg);
+    *opens = sg[1] == 0.0f;
+    {
+        const __m128 a = _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 3, 1, 1));
+        const __m128 t = _mm_sub_ps(_mm_set1_ps(1.0f), a);
+        const __m128 s = _mm_setr_ps(cc, aa, cc, aa);
+        v = _mm_add_ps(v, _mm_mul_ps(s, t));
+    }
+    _mm_storel_pi((__m64 *)(void *)px, v);
+    _mm_storeh_pi((__m64 *)(void *)sg, v);
+    return px[1] >= maxopf;
+#else
+    const float t = 1.0f - px[1], u = 1.0f - sg[1];
+    *opens = sg[1] == 0.0f;
+    px[0] += cc * t;
+    px[1] += aa * t;
+    sg[0] += cc * u;
+    sg[1] += aa * u;
+    return px[1] >= maxopf;
+#endif
+}
 
 /* Nearest: add one sample to the open segment of pixel p of target t,
  * whose segment row is srow (the left eye's one target keeps it in a
@@ -687,8 +736,21 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
         if (aa_ > minop) {                                                 \
             if (direct && lnk[p] == 0) {                                   \
                 int full_ = 0;                                             \
-                COMPOSITE_DIRECT(p, full_ = 1);                            \
-                SEG_ADD(&st->t[0], srow0, (p));                            \
+                if (KCH == 1 && NEYES == 1) {                              \
+                    int op_;                                               \
+                    full_ = fused_g1(row + (size_t)(p) * 2,                \
+                                     srow0 + (size_t)(p) * 2, cc_[0], aa_, \
+                                     maxopf, &op_);                        \
+                    if (op_)                                               \
+                        st->t[0].open[st->t[0].nopen++] =                  \
+                            st->t[0].rowbase + (uint32_t)(p);              \
+                    ncomp++;                                               \
+                    if (full_)                                             \
+                        lnk[p] = 1;                                        \
+                } else {                                                   \
+                    COMPOSITE_DIRECT(p, full_ = 1);                        \
+                    SEG_ADD(&st->t[0], srow0, (p));                        \
+                }                                                          \
                 if (full_ && (p) >= st->t[0].pmin &&                       \
                     (p) <= st->t[0].pmax &&                                \
                     st->t[0].tlnk[(p) + st->t[0].qoff] == 0)               \
