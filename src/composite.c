@@ -738,9 +738,10 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
                 int full_ = 0;                                             \
                 if (KCH == 1 && NEYES == 1) {                              \
                     int op_;                                               \
-                    full_ = fused_g1(row + (size_t)(p) * 2,                \
-                                     srow0 + (size_t)(p) * 2, cc_[0], aa_, \
-                                     maxopf, &op_);                        \
+                    float *px2_ = row + (size_t)(p) * 2;                   \
+                    full_ = fused_g1(px2_, (float *)((uintptr_t)px2_ +     \
+                                                     sgoff),               \
+                                     cc_[0], aa_, maxopf, &op_);           \
                     if (op_)                                               \
                         st->t[0].open[st->t[0].nopen++] =                  \
                             st->t[0].rowbase + (uint32_t)(p);              \
