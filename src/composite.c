@@ -24,7 +24,10 @@ static inline float vp_float_at_least(double m)
 
 /* Advances a run cursor by m voxel positions: whole runs at a time, the
  * data pointer by the non-transparent voxels passed.  Returns the new run
- * pointer; *left may end at 0 (the caller normalizes). */
+ * pointer; *left may end at 0 (the caller normalizes).  Runs alternate,
+ * so the loop takes them in (nonzero, zero) pairs and never tests which
+ * kind it is in, instead of toggling a flag per run (skips over opaque
+ * pixels are most of what early termination costs). */
 static inline const unsigned char *vp_skip_runs(const unsigned char *r,
                                                 const unsigned char **data,
                                                 int *left, int *nz, int m,
@@ -32,13 +35,31 @@ static inline const unsigned char *vp_skip_runs(const unsigned char *r,
 {
     int l = *left, z = *nz;
     size_t nvox = 0;
-    while (m > l) {
+    if (m > l) {
         m -= l;
-        nvox += (size_t)(l & -z);
-        l = *r++;
-        z ^= 1;
+        if (z) {
+            nvox += (size_t)l;
+            goto zero_run;
+        }
+        for (;;) {
+            l = *r++;               /* a nonzero run */
+            if (m <= l) {
+                z = 1;
+                break;
+            }
+            m -= l;
+            nvox += (size_t)l;
+zero_run:
+            l = *r++;               /* a zero run */
+            if (m <= l) {
+                z = 0;
+                break;
+            }
+            m -= l;
+        }
     }
-    nvox += (size_t)(m & -z);
+    if (z)
+        nvox += (size_t)m;
     *left = l - m;
     *nz = z;
     if (nvox != 0)      /* a missing scanline's pointer is NULL: no + 0 */
