@@ -274,6 +274,16 @@ test_test_corpus_LDFLAGS = -no-install
 test_test_scale_SOURCES = test/test_scale.c
 test_test_scale_LDADD = $(VP_TEST_LIBS) -lpthread
 test_test_scale_LDFLAGS = -no-install
+if HAVE_OIIO
+# the examples' image reader (C++, so linked with the C++ driver as vpdemo)
+check_PROGRAMS += test/test_vp_image
+TESTS += test/test_vp_image
+test_test_vp_image_SOURCES = test/test_vp_image.c
+test_test_vp_image_CPPFLAGS = $(AM_CPPFLAGS) -I$(top_srcdir)/examples
+test_test_vp_image_LDADD = examples/libvpimage.la $(VP_TEST_LIBS)
+test_test_vp_image_LDFLAGS = -no-install
+nodist_EXTRA_test_test_vp_image_SOURCES = examples/cxxlink-dummy.cxx
+endif
 endif
 EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \

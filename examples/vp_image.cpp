@@ -3,7 +3,13 @@
  *
  * OpenImageIO has no C API, so this is the one C++ file of the examples.
  * Every entry point catches all exceptions: nothing C++ crosses into C.
+ * Everything a file states is checked before it is used: OpenImageIO
+ * reports the header's sizes as they are (a 20-byte PNM can claim
+ * 100000 x 100000 pixels), and the decoders are not ours, so the reader
+ * must not allocate or index anything from them unchecked
+ * (test/fuzz/fuzz_image.c).
  */
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,6 +34,13 @@ void set_err(char *err, int errlen, const std::string &msg)
                   msg.empty() ? "unknown OpenImageIO error" : msg.c_str());
 }
 
+/* owns a malloc()ed block until it is handed to the caller, so an
+ * exception on the way cannot leak it */
+struct FreeBlock {
+    void operator()(unsigned char *p) const { std::free(p); }
+};
+typedef std::unique_ptr<unsigned char, FreeBlock> Block;
+
 /* true if the last path component has a '.' that is not its first byte */
 bool has_extension(const char *path)
 {
@@ -37,13 +50,22 @@ bool has_extension(const char *path)
     return dot != nullptr && dot != base && dot[1] != '\0';
 }
 
+/* w * h within VP_IMAGE_MAX_PIXELS, computed without overflow */
+bool size_ok(long long w, long long h)
+{
+    return w > 0 && h > 0 && w <= VP_IMAGE_MAX_PIXELS &&
+           h <= VP_IMAGE_MAX_PIXELS / w;
+}
+
 int write_image(const char *path, int w, int h, int channels,
                 const unsigned char *pixels, int stride_bytes, char *err,
                 int errlen)
 {
-    if (path == nullptr || pixels == nullptr || w <= 0 || h <= 0 ||
-        channels < 1 || channels > 4 ||
-        (stride_bytes != 0 && stride_bytes < w * channels)) {
+    /* in 64 bits: w * channels overflows int for w near INT_MAX */
+    if (path == nullptr || pixels == nullptr || !size_ok(w, h) ||
+        channels < 1 || channels > 4 || stride_bytes < 0 ||
+        (stride_bytes != 0 &&
+         (long long)stride_bytes < (long long)w * channels)) {
         set_err(err, errlen, "vp_image_write: bad arguments");
         return -1;
     }
@@ -55,6 +77,10 @@ int write_image(const char *path, int w, int h, int channels,
         return -1;
     }
     ImageSpec spec(w, h, channels, TypeDesc::UINT8);
+    /* the caller's alpha is stored as it is: without this the PNG and
+     * Targa writers divide colour by alpha (OpenImageIO takes pixels in
+     * memory as premultiplied), and 8 bits do not survive the trip */
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!out->open(name, spec)) {
         set_err(err, errlen, out->geterror());
         return -1;
@@ -74,47 +100,65 @@ int write_image(const char *path, int w, int h, int channels,
     return 0;
 }
 
+int refuse(std::unique_ptr<ImageInput> &in, char *err, int errlen,
+           const std::string &msg)
+{
+    set_err(err, errlen, msg);
+    in->close();
+    return -1;
+}
+
 int read_image(const char *path, unsigned char **pixels, int *w, int *h,
                int *channels, char *err, int errlen)
 {
+    if (pixels != nullptr)
+        *pixels = nullptr;
     if (path == nullptr || pixels == nullptr || w == nullptr ||
         h == nullptr || channels == nullptr) {
         set_err(err, errlen, "vp_image_read: bad arguments");
         return -1;
     }
-    *pixels = nullptr;
-    auto in = ImageInput::open(std::string(path));
+    /* the file's values, not multiplied by alpha (as written above) */
+    ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = ImageInput::open(std::string(path), &config);
     if (!in) {
         set_err(err, errlen, OIIO::geterror());
         return -1;
     }
     const ImageSpec &spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-        spec.depth > 1) {
-        set_err(err, errlen, std::string("unsupported image layout in ") +
-                                 path);
-        in->close();
-        return -1;
-    }
-    size_t n = (size_t)spec.width * (size_t)spec.height *
-               (size_t)spec.nchannels;
-    unsigned char *buf = (unsigned char *)std::malloc(n);
-    if (buf == nullptr) {
-        set_err(err, errlen, "out of memory");
-        in->close();
-        return -1;
-    }
-    if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::UINT8, buf)) {
+    const std::string name(path);
+    if (spec.nchannels <= 0)
+        return refuse(in, err, errlen, "no channels in " + name);
+    if (spec.depth != 1 || spec.deep)
+        return refuse(in, err, errlen,
+                      "volume or deep image (not supported) in " + name);
+    if (!size_ok(spec.width, spec.height))
+        return refuse(in, err, errlen,
+                      "image too large or empty (" +
+                          std::to_string(spec.width) + " x " +
+                          std::to_string(spec.height) + " pixels; at most " +
+                          std::to_string(VP_IMAGE_MAX_PIXELS) + ") in " +
+                          name);
+    /* more channels than RGBA: the first four (colour, then alpha) */
+    const int nc = spec.nchannels < 4 ? spec.nchannels : 4;
+    /* copies: close() may reset the spec */
+    const int iw = spec.width, ih = spec.height;
+    /* below 2^30: size_ok bounds w * h by 2^28 */
+    const size_t n = (size_t)iw * (size_t)ih * (size_t)nc;
+    Block buf((unsigned char *)std::malloc(n));
+    if (!buf)
+        return refuse(in, err, errlen, "out of memory");
+    if (!in->read_image(0, 0, 0, nc, TypeDesc::UINT8, buf.get())) {
         set_err(err, errlen, in->geterror());
-        std::free(buf);
         in->close();
         return -1;
     }
     in->close();
-    *pixels = buf;
-    *w = spec.width;
-    *h = spec.height;
-    *channels = spec.nchannels;
+    *w = iw;
+    *h = ih;
+    *channels = nc;
+    *pixels = buf.release();
     return 0;
 }
 
@@ -146,10 +190,9 @@ extern "C" int vp_image_read(const char *path, unsigned char **pixels,
     } catch (...) {
         set_err(err, errlen, "unknown C++ exception while reading an image");
     }
-    if (pixels != nullptr && *pixels != nullptr) {
-        std::free(*pixels);
+    /* read_image hands the block over only as its last step */
+    if (pixels != nullptr)
         *pixels = nullptr;
-    }
     return -1;
 }
 
@@ -158,11 +201,13 @@ extern "C" int vp_image_read_gray(const char *path, unsigned char **pixels,
 {
     unsigned char *src = nullptr;
     int iw = 0, ih = 0, nc = 0;
-    if (pixels == nullptr || w == nullptr || h == nullptr) {
+    if (pixels != nullptr)
+        *pixels = nullptr;
+    if (path == nullptr || pixels == nullptr || w == nullptr ||
+        h == nullptr) {
         set_err(err, errlen, "vp_image_read_gray: bad arguments");
         return -1;
     }
-    *pixels = nullptr;
     if (vp_image_read(path, &src, &iw, &ih, &nc, err, errlen) != 0)
         return -1;
     if (nc == 1) {

@@ -3,8 +3,10 @@
  * through the same code the fuzz targets run (test/fuzz/fuzz_*.c are
  * included here): .rv through vpLoadRawVolume, .cv through
  * vpLoadClassifiedVolume, .vpc through vpLoadContext, .oct through
- * vpLoadMinMaxOctree, .den through the example programs' den_load and
- * .rnd through the fuzzed-parameter pipeline.
+ * vpLoadMinMaxOctree, .den through the example programs' den_load,
+ * .pgm through the tests' tu_read_pgm_stream and .rnd through the
+ * fuzzed-parameter pipeline.  (The .img seeds of fuzz_image need
+ * OpenImageIO: test/test_vp_image.c replays them.)
  *
  * For every file: no crash; every result VP_OK or a VolPack error code,
  * recorded in the context; a refused file leaves the context as it was;
@@ -34,16 +36,16 @@ static void fz_fail_(const char *what, const char *file, int line);
 #define FUZZ_NAME fuzz_den_one
 #include "fuzz/fuzz_den.c"
 #undef FUZZ_NAME
+#define FUZZ_NAME fuzz_pgm_one
+#include "fuzz/fuzz_pgm.c"
+#undef FUZZ_NAME
 
 #include <dirent.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
-
-#ifndef VP_TOP_SRCDIR
-#define VP_TOP_SRCDIR "."
-#endif
+#include "testutil.h"
 
 static const char *current;     /* the file being replayed */
 static int failures;
@@ -55,15 +57,6 @@ static void fz_fail_(const char *what, const char *file, int line)
     failures++;
 }
 
-static const char *corpus_dir(void)
-{
-    static char path[4096];
-    const char *top = getenv("VP_TOP_SRCDIR");
-    snprintf(path, sizeof(path), "%s/test/corpus",
-             top != NULL && *top != '\0' ? top : VP_TOP_SRCDIR);
-    return path;
-}
-
 static int by_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -72,7 +65,7 @@ static int by_name(const void *a, const void *b)
 /* The corpus files with this extension, sorted. */
 static char **list(const char *ext, int *count)
 {
-    DIR *d = opendir(corpus_dir());
+    DIR *d = opendir(tu_corpus_dir());
     struct dirent *e;
     char **names = NULL;
     int n = 0, cap = 0;
@@ -99,23 +92,8 @@ static char **list(const char *ext, int *count)
 
 static unsigned char *read_file(const char *name, size_t *size)
 {
-    char path[4096];
-    FILE *f;
-    unsigned char *b;
-    long len;
-
-    snprintf(path, sizeof(path), "%s/%s", corpus_dir(), name);
-    f = fopen(path, "rb");
-    assert_non_null(f);
-    assert_int_equal(fseek(f, 0, SEEK_END), 0);
-    len = ftell(f);
-    assert_true(len >= 0);
-    rewind(f);
-    b = malloc((size_t)len + 1);
+    unsigned char *b = tu_read_file(tu_corpus_dir(), name, size);
     assert_non_null(b);
-    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
-    fclose(f);
-    *size = (size_t)len;
     return b;
 }
 
@@ -168,6 +146,11 @@ static void test_den(void **state)
     (void)state;
     run_kind(".den", fuzz_den_one);
 }
+static void test_pgm(void **state)
+{
+    (void)state;
+    run_kind(".pgm", fuzz_pgm_one);
+}
 static void test_rnd(void **state)
 {
     (void)state;
@@ -182,6 +165,7 @@ int main(void)
         cmocka_unit_test(test_vpc),
         cmocka_unit_test(test_oct),
         cmocka_unit_test(test_den),
+        cmocka_unit_test(test_pgm),
         cmocka_unit_test(test_rnd),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -46,35 +46,101 @@ static int pgm_int(FILE *fp, int *value)
     return 0;
 }
 
+#ifndef VP_TOP_SRCDIR
+#define VP_TOP_SRCDIR "."
+#endif
+
+const char *tu_corpus_dir(void)
+{
+    static char path[4096];
+    const char *top = getenv("VP_TOP_SRCDIR");
+    snprintf(path, sizeof(path), "%s/test/corpus",
+             top != NULL && *top != '\0' ? top : VP_TOP_SRCDIR);
+    return path;
+}
+
+unsigned char *tu_read_file(const char *dir, const char *name, size_t *size)
+{
+    char path[4400];
+    FILE *f;
+    unsigned char *b = NULL;
+    long len;
+
+    *size = 0;
+    snprintf(path, sizeof(path), "%s/%s", dir, name);
+    f = fopen(path, "rb");
+    if (f == NULL)
+        return NULL;
+    if (fseek(f, 0, SEEK_END) == 0 && (len = ftell(f)) >= 0 &&
+        fseek(f, 0, SEEK_SET) == 0 &&
+        (b = malloc((size_t)len + 1)) != NULL) {
+        if (fread(b, 1, (size_t)len, f) == (size_t)len) {
+            *size = (size_t)len;
+        } else {
+            free(b);
+            b = NULL;
+        }
+    }
+    fclose(f);
+    return b;
+}
+
+int tu_read_pgm_stream(FILE *fp, tu_image *img)
+{
+    int w, h, maxval;
+    size_t n, have = 0, cap = 0;
+    unsigned char *pix = NULL;
+
+    img->width = img->height = 0;
+    img->pix = NULL;
+    if (getc(fp) != 'P' || getc(fp) != '5' || pgm_int(fp, &w) ||
+        pgm_int(fp, &h) || pgm_int(fp, &maxval) || w <= 0 || h <= 0 ||
+        maxval <= 0 || maxval > 255 || w > TU_PGM_MAX_PIXELS / h)
+        return -2;
+    n = (size_t)w * (size_t)h;
+    /* The block grows with what the file holds (at most twice that), not
+     * with what the header claims: a 20-byte file can claim 10^18 bytes. */
+    while (have < n) {
+        size_t got;
+        if (have == cap) {
+            size_t ncap = cap == 0 ? 65536 : 2 * cap;
+            unsigned char *p;
+            if (ncap > n)
+                ncap = n;
+            p = realloc(pix, ncap);
+            if (p == NULL)
+                break;
+            pix = p;
+            cap = ncap;
+        }
+        got = fread(pix + have, 1, cap - have, fp);
+        have += got;
+        if (got == 0)
+            break;
+    }
+    if (have < n) {
+        free(pix);
+        return -2;
+    }
+    img->pix = pix;
+    img->width = w;
+    img->height = h;
+    return 0;
+}
+
 int tu_read_pgm(const char *path, tu_image *img)
 {
     FILE *fp;
-    int w, h, maxval;
-    size_t n;
+    int r;
 
     img->width = img->height = 0;
     img->pix = NULL;
     fp = fopen(path, "rb");
     if (fp == NULL)
         return -1;
-    if (getc(fp) != 'P' || getc(fp) != '5' || pgm_int(fp, &w) ||
-        pgm_int(fp, &h) || pgm_int(fp, &maxval) || w <= 0 || h <= 0 ||
-        maxval <= 0 || maxval > 255) {
-        fclose(fp);
-        return -2;
-    }
-    n = (size_t)w * (size_t)h;
-    img->pix = malloc(n);
-    if (img->pix == NULL || fread(img->pix, 1, n, fp) != n) {
-        free(img->pix);
-        img->pix = NULL;
-        fclose(fp);
-        return -2;
-    }
+    r = tu_read_pgm_stream(fp, img);
     fclose(fp);
-    img->width = w;
-    img->height = h;
-    return 0;
+    return r;
 }
 
 int tu_write_pgm(const char *path, const unsigned char *pix, int width,

@@ -20,6 +20,7 @@
 #define VP_TESTUTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include "volpack.h"
 
 /* lets the helpers also build against the real VolPack 1.0 header */
@@ -38,10 +39,26 @@ typedef struct {
     unsigned char *pix;         /* width*height bytes, row 0 first */
 } tu_image;
 
-/* Reads an 8-bit binary PGM (P5, maxval 1..255, comments allowed).
- * Returns 0 on success, -1 if the file cannot be opened, -2 if it is not
- * a valid 8-bit P5 file.  On success img->pix is malloc'd. */
+/* Reads an 8-bit binary PGM (P5, maxval 1..255, comments allowed, at most
+ * TU_PGM_MAX_PIXELS pixels; the pixels are the width*height bytes after
+ * the one white-space byte that ends the header, anything after them is
+ * ignored).  Returns 0 on success, -1 if the file cannot be opened, -2 if
+ * it is not a valid 8-bit P5 file.  On success img->pix is malloc'd; on
+ * failure img is empty (NULL, 0 x 0). */
+/* The seed corpus folder: $VP_TOP_SRCDIR/test/corpus (set by "make
+ * check"), else the compile-time VP_TOP_SRCDIR, else ./test/corpus. */
+const char *tu_corpus_dir(void);
+
+/* The whole of file name in folder dir (one more byte allocated, so an
+ * empty file gives a valid block): malloc()ed, or NULL if it cannot be
+ * read. */
+unsigned char *tu_read_file(const char *dir, const char *name, size_t *size);
+
 int tu_read_pgm(const char *path, tu_image *img);
+/* The same from an open stream (read from its current position, which is
+ * left after the pixels; not closed); no -1.  test/fuzz/fuzz_pgm.c. */
+int tu_read_pgm_stream(FILE *fp, tu_image *img);
+#define TU_PGM_MAX_PIXELS (1 << 28)
 /* Writes an 8-bit P5 PGM ("P5\n<w> <h>\n255\n" + data).  0 on success. */
 int tu_write_pgm(const char *path, const unsigned char *pix, int width,
                  int height);

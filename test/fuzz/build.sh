@@ -4,19 +4,29 @@
 # directly, and optionally run them or remake the seed corpus.
 #
 #   test/fuzz/build.sh                  build into $OUT
-#   test/fuzz/build.sh run [SECONDS]    build, then run every target for
-#                                       SECONDS (default 120) on a copy of
-#                                       the seed corpus
+#   test/fuzz/build.sh run [SECONDS [TARGET...]]
+#                                       build, then run every target (or
+#                                       the ones named) for SECONDS
+#                                       (default 120) on a copy of its
+#                                       seeds
 #   test/fuzz/build.sh corpus           remake test/corpus/ (mkcorpus)
+#   test/fuzz/build.sh seeds            remake the image and PGM seeds
+#                                       (test/corpus/img-*.img, pgm-*.pgm)
 #
-# Environment: CC (default clang-14, else clang), OUT (default
-# ${TMPDIR:-/tmp}/volpack-fuzz), VOLPACK_SHARED (for the brainsmall-derived seeds).
+# Environment: CC (default clang-14, else clang), CXX (default clang++-14,
+# else clang++; fuzz_image only), OUT (default ${TMPDIR:-/tmp}/volpack-fuzz),
+# VOLPACK_SHARED (for the brainsmall-derived seeds).
+# fuzz_image needs OpenImageIO (pkg-config OpenImageIO); without it it is
+# left out.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 out=${OUT:-${TMPDIR:-/tmp}/volpack-fuzz}
 if [ -z "${CC:-}" ]; then
     if command -v clang-14 >/dev/null 2>&1; then CC=clang-14; else CC=clang; fi
+fi
+if [ -z "${CXX:-}" ]; then
+    if command -v clang++-14 >/dev/null 2>&1; then CXX=clang++-14; else CXX=clang++; fi
 fi
 mkdir -p "$out"
 # the library sources
@@ -31,12 +41,36 @@ link() {
     $CC $flags "$@" $srcs -lm -lpthread -o "$o"
 }
 
-targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_oct fuzz_den fuzz_render"
+# The examples' image reader: vp_image.cpp with clang++, linked with the
+# C++ driver.  OpenImageIO and its codecs are not instrumented: coverage
+# comes from our wrapper alone, so this target mostly mutates its seeds.
+image_reader() {
+    # $1 output, $2 the C file, rest: flags
+    o=$1; c=$2; shift 2
+    $CXX -g -O1 -std=c++17 -fno-omit-frame-pointer "$@" -I"$top/examples" \
+        $(pkg-config --cflags OpenImageIO) -c "$top/examples/vp_image.cpp" \
+        -o "$o-vp_image.o"
+    $CC $flags "$@" -I"$top/examples" -c "$c" -o "$o.o"
+    $CXX "$@" "$o.o" "$o-vp_image.o" $(pkg-config --libs OpenImageIO) \
+        ${image_libs:-} -o "$o"
+    rm -f "$o.o" "$o-vp_image.o"
+}
+
+targets="fuzz_rv fuzz_cv fuzz_vpc fuzz_oct fuzz_den fuzz_pgm fuzz_render"
+if pkg-config --exists OpenImageIO; then
+    targets="$targets fuzz_image"
+else
+    echo "build.sh: no OpenImageIO (pkg-config): fuzz_image left out" >&2
+fi
 for t in $targets; do
     case $t in
     # the examples' .den reader
     fuzz_den) link "$out/$t" $san -I"$top/examples" "$here/$t.c" \
                   "$top/examples/phantom.c" ;;
+    # the tests' reader of the reference PGM images
+    fuzz_pgm) link "$out/$t" $san -I"$top/test" "$here/$t.c" \
+                  "$top/test/testutil.c" ;;
+    fuzz_image) image_reader "$out/$t" "$here/$t.c" $san ;;
     *) link "$out/$t" $san "$here/$t.c" ;;
     esac
 done
@@ -50,23 +84,58 @@ corpus)
     mkdir -p "$top/test/corpus"
     "$out/mkcorpus" "$top/test/corpus" "$shared/reference/volpack-files"
     ;;
+seeds)
+    # the PGM seeds, by hand: valid ones, then each way to be wrong
+    c=$top/test/corpus
+    pgm() { printf "$2" >"$c/pgm-$1.pgm"; }
+    pgm small 'P5\n3 2\n255\n\001\002\003\375\376\377'
+    pgm one 'P5 1 1 1 \000'
+    pgm comments 'P5\n# a comment\n3 # width\n#\n2\n#x\n255\tABCDEF'
+    pgm crlf 'P5\r\n2 2\r\n200\r\n\r\n\001\002'
+    pgm trailing 'P5\n2 1\n255\nABtrailing bytes'
+    pgm maxval0 'P5\n2 1\n0\nAB'
+    pgm maxval256 'P5\n2 1\n256\nAB'
+    pgm maxval65535 'P5\n2 1\n65535\nABCD'
+    pgm zero-width 'P5\n0 1\n255\n'
+    pgm huge 'P5\n100000 100000\n255\n\001\002\003\004'
+    pgm limit 'P5\n16384 16385\n255\n\001'
+    pgm claim 'P5\n10000 10000\n255\nAB'
+    pgm long-number 'P5\n10000000000 1\n255\nA'
+    pgm truncated-header 'P5\n3 2'
+    pgm truncated-pixels 'P5\n3 2\n255\nABCDE'
+    pgm no-space 'P5\n3 2\n255A\nABCDEF'
+    pgm comment-at-end 'P5\n3 2\n255#c\nABCDEF'
+    pgm ascii 'P2\n2 1\n255\n1 2\n'
+    pgm negative 'P5\n-3 2\n255\nABCDEF'
+    pgm magic-only 'P5'
+    : >"$c/pgm-empty.pgm"
+    # the image seeds: files written by vp_image_write, and edited ones
+    image_libs=-lz image_reader "$out/mkseeds" "$here/fuzz_image.c" \
+        -DFZ_IMAGE_SEEDS -fsanitize=address,undefined
+    "$out/mkseeds" "$c"
+    ;;
 run)
     secs=${2:-120}
+    if [ $# -gt 2 ]; then shift 2; targets=$*; fi
     for t in $targets; do
         case $t in
         fuzz_rv) pat='*.rv' ;; fuzz_cv) pat='*.cv' ;;
         fuzz_vpc) pat='*.vpc' ;; fuzz_oct) pat='*.oct' ;;
-        fuzz_den) pat='*.den' ;; *) pat='*.rnd' ;;
+        fuzz_den) pat='*.den' ;; fuzz_pgm) pat='*.pgm' ;;
+        fuzz_image) pat='*.img' ;; *) pat='*.rnd' ;;
         esac
+        # the PGM reader holds at most 64 KB or twice the input: a
+        # header's claim must not reach malloc
+        case $t in fuzz_pgm) extra=-malloc_limit_mb=16 ;; *) extra= ;; esac
         work="$out/corpus-$t"
         mkdir -p "$work"
         find "$top/test/corpus" -name "$pat" -exec cp {} "$work/" \;
         (cd "$out" && ASAN_OPTIONS=detect_leaks=1 "./$t" -max_total_time="$secs" \
-            -rss_limit_mb=4096 -timeout=20 -print_final_stats=1 \
+            -rss_limit_mb=4096 -timeout=20 -print_final_stats=1 $extra \
             "$work" >"$out/$t.log" 2>&1) || echo "build.sh: $t stopped: see $out/$t.log" >&2
         grep -E 'stat::number_of_executed_units|ERROR|SUMMARY' "$out/$t.log" || :
     done
     ;;
 "") ;;
-*) echo "usage: $0 [run [SECONDS] | corpus]" >&2; exit 2 ;;
+*) echo "usage: $0 [run [SECONDS] | corpus | seeds]" >&2; exit 2 ;;
 esac

@@ -20,16 +20,7 @@
 #include <unistd.h>
 #include "volpack.h"
 
-#ifndef FZ_FAIL
-#define FZ_FAIL(what)                                                      \
-    do {                                                                   \
-        fprintf(stderr, "fuzz invariant broken: %s (%s:%d)\n", (what),     \
-                __FILE__, __LINE__);                                       \
-        abort();                                                           \
-    } while (0)
-#endif
-
-#define FZ_CHECK(cond, what) do { if (!(cond)) FZ_FAIL(what); } while (0)
+#include "fuzz_check.h"
 
 /* Every result is VP_OK or a VolPack error code. */
 static inline int fz_code_ok(vpResult r)
