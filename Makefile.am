@@ -69,7 +69,7 @@ pkgconfig_DATA = volpack.pc
 
 # man pages: doc/volpack.3 and one page per public function
 include doc/Makefile.inc
-EXTRA_DIST += doc/Makefile.inc doc/stereo.md
+EXTRA_DIST += doc/Makefile.inc doc/stereo.md doc/speed.md
 
 # ---------------------------------------------------------------------------
 # Examples (built by "make", not installed).

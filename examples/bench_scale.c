@@ -12,8 +12,17 @@
  * columns are skipped with a message.
  *
  * Sections (times are wall-clock medians, CLOCK_MONOTONIC):
+ *  0. reference settings, side by side: bench_render's scene (brainsmall,
+ *     O = 1.0, 256 x 256, yaws 30 45 60 130 200 300, VP_MAX_RAY_OPACITY
+ *     0.95 and 1.0) rendered by VolPack, by ours on 1 and 2 threads, and
+ *     ours' stereo pair (LEFT_EYE + NEAREST, 1 degree) on 1 and 2 threads,
+ *     interleaved within each of 4 x -reps + 1 repetitions; ratios to
+ *     VolPack, pair / (2 x VolPack), the 1 -> 2 thread speed-ups and the
+ *     images' PSNR (ours against VolPack; the pair's eyes against ours'
+ *     renders of each eye alone);
  *  1. classification: vpClassifyVolume and vpClassifyScalars on brainsmall
- *     and on generated volumes; ours with 1 and 2 threads, VolPack;
+ *     and on generated volumes; ours with 1 and 2 threads, VolPack,
+ *     interleaved; and the 1 -> 2 thread speed-ups;
  *  2. render time against volume size: generated smooth fields and
  *     brainsmall resampled (trilinear) to 64^3 .. 512^3 (brainsmall keeps
  *     its 128:128:84 aspect), image N x N, MODEL Ry(30) Rx(-15);
@@ -30,13 +39,19 @@
  *     2 threads, and VolPack.
  * Results go to bench_scale.csv and bench_scale.svg (render time against
  * voxel count, log-log) in the current directory unless -csv / -svg say
- * otherwise.
+ * otherwise.  In the CSV's *_speedup rows the last column is the speed-up
+ * (1-thread time / 2-thread time), in the *_psnr_db rows the ms column is
+ * the PSNR in dB (inf: the same bytes), and the load_average rows give
+ * the 1-minute load average (getloadavg) in it at the start and the end:
+ * the machine may be shared, and 2-thread times mean little when another
+ * job keeps the second core busy.
  *
  * Usage: bench_scale [-quick] [-reps n] [-only section] [-csv file]
  *                    [-svg file] [brainsmall.den]
  *   brainsmall defaults to $VOLPACK_SHARED/data/brainsmall.den; without
  *   it the brainsmall rows are skipped.  -quick: small sizes, few
- *   repetitions (a smoke run of a few seconds).
+ *   repetitions (a smoke run of a few seconds).  -only 0 .. 5: that
+ *   section alone.
  */
 #define _GNU_SOURCE             /* RTLD_DEEPBIND */
 
@@ -67,7 +82,7 @@
     X(SetLookupShader) X(SetMaterial) X(SetLight) X(SetDepthCueing) \
     X(CurrentMatrix) X(IdentityMatrix) X(Rotate) X(Window) X(SetImage) \
     X(ShadeTable) X(RenderClassifiedVolume) X(GetErrorString) \
-    X(DestroyClassifiedVolume)
+    X(DestroyClassifiedVolume) X(VolumeNormals)
 
 typedef struct {
     const char *name;
@@ -117,7 +132,7 @@ static void load_volpack(void)
  * ------------------------------------------------------------------- */
 
 static int quick;
-static int only;                /* -only N: just section N */
+static int only = -1;           /* -only N: just section N */
 static int base_reps = 15;
 static FILE *csv;
 
@@ -176,6 +191,19 @@ static long maxrss_kib(void)
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     return ru.ru_maxrss;
+}
+
+/* The load averages, printed and in the CSV: on a shared 2-core machine
+ * they say how far the 2-thread times can be trusted. */
+static void note_load(const char *when)
+{
+    double la[3];
+    if (getloadavg(la, 3) != 3)
+        return;
+    printf("# load average (%s): %.2f %.2f %.2f\n", when, la[0], la[1],
+           la[2]);
+    if (csv != NULL)
+        fprintf(csv, "load_average,%s,0,-,0,1,%.2f,\n", when, la[0]);
 }
 
 /* ---------------------------------------------------------------------
@@ -442,6 +470,31 @@ static double default_min_opacity(const Volume *v)
     return v->brain ? 0.05 : 0.002;
 }
 
+/* The reference scene's material, light, depth cue, threshold and
+ * matrices (examples/scene.c's settings), through L's function table. */
+static void ref_lights_view(const Lib *L, vpContext *vpc)
+{
+    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES,
+                         0.18, 0.18, 0.18));
+    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES,
+                         0.35, 0.35, 0.35));
+    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES,
+                         0.39, 0.39, 0.39));
+    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
+                         10.0, 0.0, 0.0));
+    CHECK(L, SetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
+    CHECK(L, SetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
+    CHECK(L, Enable(vpc, VP_LIGHT0, 1));
+    CHECK(L, SetDepthCueing(vpc, 1.4, 1.5));
+    CHECK(L, Enable(vpc, VP_DEPTH_CUE, 1));
+    CHECK(L, Setd(vpc, VP_MAX_RAY_OPACITY, 0.95));
+    CHECK(L, Seti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
+    CHECK(L, CurrentMatrix(vpc, VP_PROJECT));
+    CHECK(L, IdentityMatrix(vpc));
+    CHECK(L, Window(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
+    CHECK(L, CurrentMatrix(vpc, VP_MODEL));
+}
+
 /* Everything but classification; threads only for ours. */
 static void scene_init(Scene *s, const Lib *L, const Volume *v, int img,
                        int threads, double min_opacity)
@@ -481,25 +534,7 @@ static void scene_init(Scene *s, const Lib *L, const Volume *v, int img,
         CHECK(L, Seti(vpc, VP_NUM_THREADS, threads));
     CHECK(L, SetLookupShader(vpc, 1, 1, 0, s->shade, (int)sizeof(s->shade),
                              0, NULL, 0));
-    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES,
-                         0.18, 0.18, 0.18));
-    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES,
-                         0.35, 0.35, 0.35));
-    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES,
-                         0.39, 0.39, 0.39));
-    CHECK(L, SetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES,
-                         10.0, 0.0, 0.0));
-    CHECK(L, SetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.3, 1.0));
-    CHECK(L, SetLight(vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0));
-    CHECK(L, Enable(vpc, VP_LIGHT0, 1));
-    CHECK(L, SetDepthCueing(vpc, 1.4, 1.5));
-    CHECK(L, Enable(vpc, VP_DEPTH_CUE, 1));
-    CHECK(L, Setd(vpc, VP_MAX_RAY_OPACITY, 0.95));
-    CHECK(L, Seti(vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT));
-    CHECK(L, CurrentMatrix(vpc, VP_PROJECT));
-    CHECK(L, IdentityMatrix(vpc));
-    CHECK(L, Window(vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5));
-    CHECK(L, CurrentMatrix(vpc, VP_MODEL));
+    ref_lights_view(L, vpc);
     CHECK(L, SetImage(vpc, s->image, img, img, img, VP_LUMINANCE));
 }
 
@@ -631,36 +666,422 @@ static void csv_rows(const char *section, const char *volume, double x,
                              ms[c] / ms[nconfigs - 1] : 0.0);
 }
 
+/* ---- 0. reference settings, side by side ---- */
+
+/*
+ * bench_render's scene (scene.c's steps, mirrored through the function
+ * table so that both libraries run the same calls): brainsmall, voxels
+ * from vpVolumeNormals, O = 1.0, 256 x 256, the six reference yaws at
+ * VP_MAX_RAY_OPACITY 0.95 and 1.0.  Five contexts, one per
+ * configuration, all set up alike: VolPack, ours on 1 and on 2 threads
+ * (vpRenderClassifiedVolume), and ours' stereo pair (vpRenderStereo,
+ * VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST, 1 degree) on 1 and 2 threads.
+ * Each repetition renders every configuration once, starting one further
+ * along each time, so that the machine's noise falls on all of them alike.
+ */
+#define REF_IMG 256
+#define REF_ANGLE 1.0
+static const int ref_yaws[] = { 30, 45, 60, 130, 200, 300 };
+#define REF_NYAW ((int)(sizeof ref_yaws / sizeof ref_yaws[0]))
+static const double ref_erts[] = { 0.95, 1.0 };
+#define REF_NERT 2
+
+enum { R_VP, R_1T, R_2T, R_P1, R_P2, R_N };
+static const char *const ref_label[R_N] = { "vp", "1t", "2t", "pair1t",
+                                            "pair2t" };
+
+typedef struct {
+    const Lib *L;
+    vpContext *vpc;
+    int threads, stereo;
+    Voxel *voxels;
+    float dramp[256], gramp[VP_GRAD_MAX + 1];
+    float shade[VP_NORM_MAX + 1];
+    unsigned char image[REF_IMG * REF_IMG], right[REF_IMG * REF_IMG];
+} RefCtx;
+
+/* ref_layout(2), ref_normals, ref_classifier(1.0), vpClassifyVolume,
+ * ref_shading, ref_view and vpSetImage, in bench_render's order. */
+static void ref_ctx_init(RefCtx *r, const Lib *L, int threads, int stereo)
+{
+    const int vsize = (int)sizeof(Voxel), nvox = BX * BY * BZ;
+    int density_x[3] = { 0, 24, 255 }, gradient_x[4] = { 0, 5, 20, 221 };
+    float density_y[3] = { 0.0f, 1.0f, 1.0f };
+    float gradient_y[4] = { 0.0f, 0.0f, 1.0f, 1.0f };
+    vpContext *vpc;
+
+    r->L = L;
+    r->threads = threads;
+    r->stereo = stereo;
+    r->voxels = xmalloc((size_t)nvox * sizeof(Voxel));
+    memset(r->voxels, 0, (size_t)nvox * sizeof(Voxel));
+    if ((vpc = r->vpc = L->CreateContext()) == NULL) {
+        fprintf(stderr, "bench_scale: vpCreateContext (%s) failed\n", L->name);
+        exit(1);
+    }
+    CHECK(L, SetVolumeSize(vpc, BX, BY, BZ));
+    CHECK(L, SetVoxelSize(vpc, vsize, 3, 2, 2));
+    CHECK(L, SetVoxelField(vpc, 0, (int)sizeof(short),
+                           (int)offsetof(Voxel, normal), VP_NORM_MAX));
+    CHECK(L, SetVoxelField(vpc, 1, 1, (int)offsetof(Voxel, density),
+                           VP_SCALAR_MAX));
+    CHECK(L, SetVoxelField(vpc, 2, 1, (int)offsetof(Voxel, gradient),
+                           VP_GRAD_MAX));
+    CHECK(L, SetRawVoxels(vpc, r->voxels, nvox * vsize, vsize, BX * vsize,
+                          BX * BY * vsize));
+    CHECK(L, VolumeNormals(vpc, brain, nvox, 1, 2, 0));
+    vpRamp(r->dramp, (int)sizeof(float), 3, density_x, density_y);
+    vpRamp(r->gramp, (int)sizeof(float), 4, gradient_x, gradient_y);
+    CHECK(L, SetClassifierTable(vpc, 0, 1, r->dramp, (int)sizeof(r->dramp)));
+    CHECK(L, SetClassifierTable(vpc, 1, 2, r->gramp, (int)sizeof(r->gramp)));
+    CHECK(L, Setd(vpc, VP_MIN_VOXEL_OPACITY, 0.05));
+    if (L->ours)
+        CHECK(L, Seti(vpc, VP_NUM_THREADS, threads));
+    CHECK(L, ClassifyVolume(vpc));
+    CHECK(L, SetLookupShader(vpc, 1, 1, 0, r->shade, (int)sizeof(r->shade),
+                             0, NULL, 0));
+    ref_lights_view(L, vpc);
+    CHECK(L, SetImage(vpc, r->image, REF_IMG, REF_IMG, REF_IMG,
+                      VP_LUMINANCE));
+    if (stereo) {
+        CHECK(L, Setd(vpc, VP_STEREO_ANGLE, REF_ANGLE));
+        CHECK(L, Seti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE));
+        CHECK(L, Seti(vpc, VP_STEREO_REPROJECTION, VP_REPROJECT_NEAREST));
+    }
+}
+
+static void ref_ctx_free(RefCtx *r)
+{
+    if (r->vpc != NULL)
+        r->L->DestroyContext(r->vpc);
+    free(r->voxels);
+    r->vpc = NULL;
+    r->voxels = NULL;
+}
+
+/* ref_model, then vpShadeTable (once per yaw, as bench_render does) */
+static void ref_ctx_model(RefCtx *r, double yaw)
+{
+    const Lib *L = r->L;
+    CHECK(L, CurrentMatrix(r->vpc, VP_MODEL));
+    CHECK(L, IdentityMatrix(r->vpc));
+    CHECK(L, Rotate(r->vpc, VP_Y_AXIS, yaw));
+    CHECK(L, Rotate(r->vpc, VP_X_AXIS, -15.0));
+    CHECK(L, ShadeTable(r->vpc));
+}
+
+static void ref_ctx_render(RefCtx *r)
+{
+    if (r->stereo) {
+        vpResult e = vpRenderStereo(r->vpc, r->image, r->right);
+        if (e != VP_OK)
+            die("vpRenderStereo", r->L, e);
+    } else {
+        CHECK(r->L, RenderClassifiedVolume(r->vpc));
+    }
+}
+
+/* One eye alone, VIEW = Ry(degrees) (vpRenderStereo's eyes: +A/2 left,
+ * -A/2 right), into out; VIEW and the image are put back. */
+static void ref_ctx_eye(RefCtx *r, double degrees, unsigned char *out)
+{
+    const Lib *L = r->L;
+    CHECK(L, CurrentMatrix(r->vpc, VP_VIEW));
+    CHECK(L, IdentityMatrix(r->vpc));
+    CHECK(L, Rotate(r->vpc, VP_Y_AXIS, degrees));
+    CHECK(L, SetImage(r->vpc, out, REF_IMG, REF_IMG, REF_IMG, VP_LUMINANCE));
+    CHECK(L, RenderClassifiedVolume(r->vpc));
+    CHECK(L, IdentityMatrix(r->vpc));
+    CHECK(L, CurrentMatrix(r->vpc, VP_MODEL));
+    CHECK(L, SetImage(r->vpc, r->image, REF_IMG, REF_IMG, REF_IMG,
+                      VP_LUMINANCE));
+}
+
+/* PSNR of a against b (peak 255), INFINITY when they are the same */
+static double psnr(const unsigned char *a, const unsigned char *b, size_t n)
+{
+    double se = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double d = (double)a[i] - (double)b[i];
+        se += d * d;
+    }
+    return se == 0.0 ? INFINITY : 10.0 * log10(255.0 * 255.0 * n / se);
+}
+
+static void print_db(double db)
+{
+    if (isinf(db))
+        printf(" %6s", "same");
+    else
+        printf(" %6.1f", db);
+}
+
+/* The ratios of one row from the configurations' times m[R_N]: ours /
+ * VolPack on 1 and 2 threads, pair / two VolPack renders on 1 and 2
+ * threads, then the 1 -> 2 thread speed-ups of mono and of the pair. */
+enum { Q_1T, Q_2T, Q_P1, Q_P2, Q_SM, Q_SP, Q_N };
+static void ref_ratios(const double *m, double *q)
+{
+    q[Q_1T] = have_vp ? m[R_1T] / m[R_VP] : NAN;
+    q[Q_2T] = have_vp ? m[R_2T] / m[R_VP] : NAN;
+    q[Q_P1] = have_vp ? m[R_P1] / (2.0 * m[R_VP]) : NAN;
+    q[Q_P2] = have_vp ? m[R_P2] / (2.0 * m[R_VP]) : NAN;
+    q[Q_SM] = m[R_1T] / m[R_2T];
+    q[Q_SP] = m[R_P1] / m[R_P2];
+}
+
+static void ref_print_row(const char *ert, const char *yaw, const double *m,
+                          const double *q)
+{
+    printf("%-5s %-6s", ert, yaw);
+    for (int k = 0; k < R_N; k++)
+        if (k == R_VP && !have_vp)
+            printf(" %7s", "-");
+        else
+            printf(" %7.3f", m[k]);
+    for (int k = 0; k < Q_N; k++)
+        if (isnan(q[k]))
+            printf(" %6s", "-");
+        else
+            printf(" %6.3f", q[k]);
+}
+
+static void ref_csv(const char *vol, double x, const double *m,
+                    const double *q, int reps)
+{
+    if (csv == NULL)
+        return;
+    if (have_vp)
+        csv_row("ref_mono", vol, x, "volpack", 1, reps, m[R_VP], 0);
+    csv_row("ref_mono", vol, x, "ours", 1, reps, m[R_1T], q[Q_1T]);
+    csv_row("ref_mono", vol, x, "ours", 2, reps, m[R_2T], q[Q_2T]);
+    csv_row("ref_stereo_pair", vol, x, "ours", 1, reps, m[R_P1], q[Q_P1]);
+    csv_row("ref_stereo_pair", vol, x, "ours", 2, reps, m[R_P2], q[Q_P2]);
+    csv_row("ref_mono_speedup", vol, x, "ours", 2, reps, m[R_2T], q[Q_SM]);
+    csv_row("ref_stereo_speedup", vol, x, "ours", 2, reps, m[R_P2],
+            q[Q_SP]);
+}
+
+static void section_reference(void)
+{
+    const int reps = quick ? 3 : 4 * base_reps + 1;
+    static RefCtx ctx[R_N];
+    static unsigned char eye[2][REF_IMG * REF_IMG];
+    const size_t npix = (size_t)REF_IMG * REF_IMG;
+    double *t[R_N], *all[R_N];
+    double worst[Q_N];
+    int mismatches = 0;
+
+    printf("\n# 0. reference settings, side by side: brainsmall %dx%dx%d, "
+           "O = 1.0, %dx%d, MODEL Ry(yaw) Rx(-15);\n#    %d repetitions "
+           "per (ERT, yaw), every configuration once in each (rotated "
+           "order), after a warm-up;\n#    ms: medians; pair: "
+           "vpRenderStereo LEFT_EYE + NEAREST, %.0f degree; ratios: "
+           "1t/vp, 2t/vp, pair/(2 vp), speed-ups 1t/2t\n", BX, BY, BZ,
+           REF_IMG, REF_IMG, reps, REF_ANGLE);
+    if (brain == NULL) {
+        printf("# brainsmall not found: skipped\n");
+        return;
+    }
+    for (int k = 0; k < R_N; k++) {
+        t[k] = xmalloc(sizeof(double) * (size_t)reps);
+        all[k] = xmalloc(sizeof(double) * (size_t)reps * REF_NYAW);
+    }
+    if (have_vp)
+        ref_ctx_init(&ctx[R_VP], &vp_lib, 1, 0);
+    ref_ctx_init(&ctx[R_1T], &ours_lib, 1, 0);
+    ref_ctx_init(&ctx[R_2T], &ours_lib, 2, 0);
+    ref_ctx_init(&ctx[R_P1], &ours_lib, 1, 1);
+    ref_ctx_init(&ctx[R_P2], &ours_lib, 2, 1);
+    if (have_vp && memcmp(ctx[R_VP].voxels, ctx[R_1T].voxels,
+                          (size_t)BX * BY * BZ * sizeof(Voxel)) != 0)
+        printf("# note: the libraries' vpVolumeNormals voxels differ\n");
+    /* image checks: "vp_dB" is ours' mono image against VolPack's (the
+     * same picture?); "L_dB" and "R_dB" the pair's eyes against ours'
+     * own render of each eye alone (LEFT_EYE: the left is exact, the
+     * right re-projected); 2 threads must give the 1-thread bytes */
+    printf("%-5s %-6s", "ERT", "yaw");
+    for (int k = 0; k < R_N; k++)
+        printf(" %7s", ref_label[k]);
+    printf(" %6s %6s %6s %6s %6s %6s %6s %6s %6s %4s\n", "1t/vp", "2t/vp",
+           "p1/2vp", "p2/2vp", "sp_m", "sp_p", "vp_dB", "L_dB", "R_dB",
+           "axes");
+    for (int e = 0; e < REF_NERT; e++) {
+        char ert[16], vol[96];
+        double m[R_N], q[Q_N];
+        snprintf(ert, sizeof ert, "%.2f", ref_erts[e]);
+        for (int k = 0; k < Q_N; k++)
+            worst[k] = k < Q_SM ? 0.0 : INFINITY;
+        for (int k = 0; k < R_N; k++)
+            if (ctx[k].vpc != NULL)
+                CHECK(ctx[k].L, Setd(ctx[k].vpc, VP_MAX_RAY_OPACITY,
+                                     ref_erts[e]));
+        for (int y = 0; y < REF_NYAW; y++) {
+            double db_vp = NAN, db_l, db_r;
+            int policy = 0;
+            char yaw[16];
+            for (int k = 0; k < R_N; k++)
+                if (ctx[k].vpc != NULL) {
+                    ref_ctx_model(&ctx[k], ref_yaws[y]);
+                    ref_ctx_render(&ctx[k]);            /* warm-up */
+                }
+            if (have_vp)
+                db_vp = psnr(ctx[R_1T].image, ctx[R_VP].image, npix);
+            if (memcmp(ctx[R_1T].image, ctx[R_2T].image, npix) != 0 ||
+                memcmp(ctx[R_P1].image, ctx[R_P2].image, npix) != 0 ||
+                memcmp(ctx[R_P1].right, ctx[R_P2].right, npix) != 0)
+                mismatches++;
+            ref_ctx_eye(&ctx[R_1T], 0.5 * REF_ANGLE, eye[0]);
+            ref_ctx_eye(&ctx[R_1T], -0.5 * REF_ANGLE, eye[1]);
+            db_l = psnr(ctx[R_P1].image, eye[0], npix);
+            db_r = psnr(ctx[R_P1].right, eye[1], npix);
+            vpGeti(ctx[R_P1].vpc, VP_STEREO_AXIS_POLICY, &policy);
+            for (int r = 0; r < reps; r++)
+                for (int j = 0; j < R_N; j++) {
+                    int k = (r + j) % R_N;
+                    double t0;
+                    if (ctx[k].vpc == NULL) {
+                        t[k][r] = NAN;
+                        continue;
+                    }
+                    t0 = now_ms();
+                    ref_ctx_render(&ctx[k]);
+                    t[k][r] = now_ms() - t0;
+                    all[k][y * reps + r] = t[k][r];
+                }
+            for (int k = 0; k < R_N; k++)
+                m[k] = ctx[k].vpc != NULL ? median(t[k], reps) : NAN;
+            ref_ratios(m, q);
+            for (int k = 0; k < Q_N; k++)
+                if (k < Q_SM ? q[k] > worst[k] : q[k] < worst[k])
+                    worst[k] = q[k];
+            snprintf(yaw, sizeof yaw, "%d", ref_yaws[y]);
+            ref_print_row(ert, yaw, m, q);
+            print_db(db_vp);
+            print_db(db_l);
+            print_db(db_r);
+            printf(" %4s\n", policy == VP_STEREO_SHARED_AXIS ? "one" :
+                   policy == VP_STEREO_FELL_BACK ? "two" : "?");
+            snprintf(vol, sizeof vol, "brainsmall %dx%d ERT %.2f yaw %d",
+                     REF_IMG, REF_IMG, ref_erts[e], ref_yaws[y]);
+            ref_csv(vol, ref_yaws[y], m, q, reps);
+            if (csv != NULL) {
+                if (have_vp)
+                    csv_row("ref_image_psnr_db_vs_volpack", vol, ref_yaws[y],
+                            "ours", 1, 1, db_vp, 0);
+                csv_row("ref_pair_left_psnr_db", vol, ref_yaws[y], "ours", 1,
+                        1, db_l, 0);
+                csv_row("ref_pair_right_psnr_db", vol, ref_yaws[y], "ours",
+                        1, 1, db_r, 0);
+            }
+        }
+        /* over all yaws: the medians of every sample; then the least
+         * favourable yaw's: the largest ratio, the smallest speed-up */
+        for (int k = 0; k < R_N; k++)
+            m[k] = ctx[k].vpc != NULL ? median(all[k], reps * REF_NYAW) : NAN;
+        ref_ratios(m, q);
+        ref_print_row(ert, "all", m, q);
+        printf("\n");
+        snprintf(vol, sizeof vol, "brainsmall %dx%d ERT %.2f all yaws",
+                 REF_IMG, REF_IMG, ref_erts[e]);
+        ref_csv(vol, 0, m, q, reps * REF_NYAW);
+        printf("%-5s %-6s", ert, "worst");
+        for (int k = 0; k < R_N; k++)
+            printf(" %7s", "");
+        for (int k = 0; k < Q_N; k++)
+            if (!have_vp && k < Q_SM)
+                printf(" %6s", "-");
+            else
+                printf(" %6.3f", worst[k]);
+        printf("\n");
+    }
+    printf("# \"worst\": the largest per-yaw ratio, the smallest per-yaw "
+           "speed-up\n");
+    if (mismatches)
+        printf("# WARNING: %d (ERT, yaw) where 2 threads did not give the "
+               "1-thread image\n", mismatches);
+    else
+        printf("# 2 threads gave the 1-thread images byte for byte "
+               "(mono and both eyes of the pair)\n");
+    for (int k = 0; k < R_N; k++) {
+        ref_ctx_free(&ctx[k]);
+        free(t[k]);
+        free(all[k]);
+    }
+}
+
 /* ---- 1. classification ---- */
+
+/* ms[c]: the median time of vpClassifyVolume (scalars NULL) or
+ * vpClassifyScalars on scene c, each repetition classifying with every
+ * configuration once, starting one further along each time (as section
+ * 0 renders), after one untimed call each. */
+static void time_classify_all(Scene *sc, const unsigned char *scalars,
+                              int nvox, int reps, double *ms)
+{
+    double *t = xmalloc(sizeof(double) * (size_t)reps * (size_t)nconfigs);
+
+    for (int c = 0; c < nconfigs; c++)
+        if (scalars != NULL)
+            CHECK(sc[c].L, ClassifyScalars(sc[c].vpc, (unsigned char *)scalars,
+                                           nvox, 1, 2, 0));
+        else
+            CHECK(sc[c].L, ClassifyVolume(sc[c].vpc));
+    for (int r = 0; r < reps; r++)
+        for (int j = 0; j < nconfigs; j++) {
+            int c = (r + j) % nconfigs;
+            double t0 = now_ms();
+            if (scalars != NULL)
+                CHECK(sc[c].L, ClassifyScalars(sc[c].vpc,
+                                               (unsigned char *)scalars,
+                                               nvox, 1, 2, 0));
+            else
+                CHECK(sc[c].L, ClassifyVolume(sc[c].vpc));
+            t[c * reps + r] = now_ms() - t0;
+        }
+    for (int c = 0; c < nconfigs; c++)
+        ms[c] = median(t + c * reps, reps);
+    free(t);
+}
+
+/* ours-1t / ours-2t, printed after the row and written to the CSV (the
+ * ratio column holds the speed-up) */
+static void classify_speedup(const char *what, const char *section,
+                             const Volume *v, const double *ms, int reps)
+{
+    printf("%-34s %10.3f   (threads' speed-up 1->2: ours-1t/ours-2t)\n",
+           what, ms[0] / ms[1]);
+    csv_row(section, v->name, (double)v->count, "ours", 2, reps, ms[1],
+            ms[0] / ms[1]);
+}
 
 static void section_classify(void)
 {
-    print_header("1. classification: vpClassifyVolume / vpClassifyScalars");
+    Scene sc[3];
+
+    print_header("1. classification: vpClassifyVolume / vpClassifyScalars "
+                 "(configurations interleaved)");
     if (brain != NULL) {
         Volume v;
         double mv[3], ms[3];
         int reps = quick ? 3 : 2 * base_reps + 1;
-        size_t n = (size_t)BX * BY * BZ;
+        int n = BX * BY * BZ;
         volume_brain(&v, BX);
-        for (int c = 0; c < nconfigs; c++) {
-            Scene s;
-            double t[64];
-            scene_init(&s, configs[c].L, &v, 64, configs[c].threads, 0.05);
-            CHECK(s.L, ClassifyVolume(s.vpc));          /* warm-up */
-            mv[c] = time_classify(&s, reps);
-            CHECK(s.L, ClassifyScalars(s.vpc, brain, (int)n, 1, 2, 0));
-            for (int r = 0; r < reps; r++) {
-                double t0 = now_ms();
-                CHECK(s.L, ClassifyScalars(s.vpc, brain, (int)n, 1, 2, 0));
-                t[r] = now_ms() - t0;
-            }
-            ms[c] = median(t, reps);
-            scene_free(&s);
-        }
+        for (int c = 0; c < nconfigs; c++)
+            scene_init(&sc[c], configs[c].L, &v, 64, configs[c].threads,
+                       0.05);
+        time_classify_all(sc, NULL, n, reps, mv);
+        time_classify_all(sc, brain, n, reps, ms);
+        for (int c = 0; c < nconfigs; c++)
+            scene_free(&sc[c]);
         print_row("brainsmall vpClassifyVolume", mv);
         csv_rows("classify_volume", v.name, (double)v.count, mv, reps);
         print_row("brainsmall vpClassifyScalars", ms);
         csv_rows("classify_scalars", v.name, (double)v.count, ms, reps);
+        classify_speedup("  vpClassifyVolume speed-up",
+                         "classify_volume_speedup", &v, mv, reps);
+        classify_speedup("  vpClassifyScalars speed-up",
+                         "classify_scalars_speedup", &v, ms, reps);
         volume_free(&v);
     } else {
         printf("# brainsmall not found: its rows are skipped\n");
@@ -672,16 +1093,17 @@ static void section_classify(void)
         char label[96];
         volume_generated(&v, n);
         reps = quick ? 3 : reps_for((double)v.count);
-        for (int c = 0; c < nconfigs; c++) {
-            Scene s;
-            scene_init(&s, configs[c].L, &v, 64, configs[c].threads,
+        for (int c = 0; c < nconfigs; c++)
+            scene_init(&sc[c], configs[c].L, &v, 64, configs[c].threads,
                        default_min_opacity(&v));
-            mv[c] = time_classify(&s, reps);
-            scene_free(&s);
-        }
+        time_classify_all(sc, NULL, 0, reps, mv);
+        for (int c = 0; c < nconfigs; c++)
+            scene_free(&sc[c]);
         snprintf(label, sizeof label, "%s vpClassifyVolume", v.name);
         print_row(label, mv);
         csv_rows("classify_volume", v.name, (double)v.count, mv, reps);
+        classify_speedup("  vpClassifyVolume speed-up",
+                         "classify_volume_speedup", &v, mv, reps);
         volume_free(&v);
     }
 }
@@ -1070,20 +1492,24 @@ int main(int argc, char **argv)
     }
     fprintf(csv, "section,volume,x,impl,threads,reps,ms,ratio_to_volpack\n");
     setvbuf(stdout, NULL, _IOLBF, 0);
+    note_load("start");
 
-    if (!only || only == 1)
+    if (only < 0 || only == 0)
+        section_reference();
+    if (only < 0 || only == 1)
         section_classify();
-    if (!only || only == 2)
+    if (only < 0 || only == 2)
         section_volume_size();
-    if (!only || only == 3)
+    if (only < 0 || only == 3)
         section_image_size();
-    if (!only || only == 4)
+    if (only < 0 || only == 4)
         section_opacity();
     /* the children of section 5 would inherit unwritten CSV output */
     fclose(csv);
     csv = fopen(csv_path, "a");
-    if (!only || only == 5)
+    if (only < 0 || only == 5)
         section_big();
+    note_load("end");
     if (csv != NULL)
         fclose(csv);
     write_svg(svg_path);

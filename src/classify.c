@@ -583,11 +583,16 @@ static vpResult job_sequential(vpContext *vpc, Job *jb)
     return VP_OK;
 }
 
-static void job_parallel(Job *jb, int parts)
+/* On the context's kept threads, as renders are: an application that
+ * edits its tables and reclassifies would otherwise pay the creation and
+ * join of every thread on every call (threads.c).  The parts need not run
+ * at once (if they run in turn here, part 0 takes every chunk and the
+ * others find none left), so vp_parallel_pool's fallback will do. */
+static void job_parallel(vpContext *vpc, Job *jb, int parts)
 {
     atomic_init(&jb->next, 0);
     jb->committed = 0;
-    vp_parallel(parts, job_worker, jb);
+    vp_parallel_pool(vpc, parts, job_worker, jb);
 }
 
 /* Classifies the whole volume described by jb (voxels and plan set) and
@@ -647,7 +652,7 @@ static vpResult job_run(vpContext *vpc, Job *jb)
     if (r == VP_OK) {
         vp_progress_begin(vpc, &jb->pg, jb->scans);
         if (parts > 1)
-            job_parallel(jb, parts);
+            job_parallel(vpc, jb, parts);
         else
             r = job_sequential(vpc, jb);
     }

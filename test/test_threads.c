@@ -4,7 +4,9 @@
  * per call, parts of vp_parallel_pool_all run at once, the threads are
  * reused and joined by vpDestroyContext, contexts do not share them, and
  * a forked child that uses a context of its parent still gets its parts
- * run.
+ * run.  Renders and classification on the kept threads give the one-thread
+ * results byte for byte, whatever VP_NUM_THREADS was set to between calls,
+ * in the parent and in a forked child.
  */
 #include <dirent.h>
 #include <pthread.h>
@@ -290,6 +292,242 @@ static void test_render_reuses_threads(void **state)
         assert_int_equal(thread_count(), base);
 }
 
+/* ---- classification on the kept threads ---- */
+
+typedef struct {
+    uint16_t normal;
+    uint8_t density, gradient;
+} CVox;
+
+enum { CX = 40, CY = 28, CZ = 36, CIMG = 80 };
+
+typedef struct {
+    vpContext *vpc;
+    unsigned char scalars[CX * CY * CZ];
+    CVox vox[CX * CY * CZ];
+    float dramp[256], gramp[VP_GRAD_MAX + 1], shade[VP_NORM_MAX + 1];
+    unsigned char img[CIMG * CIMG];
+    pthread_t caller;
+    int reports, elsewhere;     /* status reports; from another thread */
+} CScene;
+
+static void status_seen(double fraction, void *client)
+{
+    CScene *c = client;
+    (void)fraction;
+    c->reports++;
+    if (!pthread_equal(pthread_self(), c->caller))
+        c->elsewhere = 1;
+}
+
+/* A ball with a noisy shell and a gradient of density across x: runs of
+ * every length, kept and dropped voxels, one chunk per slice (CY
+ * scanlines of CX voxels are fewer voxels than classify.c's smallest
+ * chunk), so up to CZ chunks for the threads to share. */
+static void cscene_init(CScene *c)
+{
+    int dx[3] = { 0, 60, 255 }, gx[3] = { 0, 4, VP_GRAD_MAX };
+    float dy[3] = { 0.0f, 0.3f, 1.0f }, gy[3] = { 0.0f, 0.6f, 1.0f };
+    uint32_t seed = 12345u;
+    const int n = CX * CY * CZ;
+
+    memset(c, 0, sizeof *c);
+    for (int z = 0; z < CZ; z++)
+        for (int y = 0; y < CY; y++)
+            for (int x = 0; x < CX; x++) {
+                const int ddx = x - CX / 2, ddy = y - CY / 2, ddz = z - CZ / 2;
+                const int r2 = ddx * ddx + ddy * ddy + ddz * ddz;
+                int v = r2 < 100 ? 180 : r2 < 160 ? 90 : 2 * x;
+                seed = seed * 1103515245u + 12345u;
+                if (r2 >= 80 && r2 < 200)
+                    v += (int)(seed >> 27) * 6 - 90;
+                c->scalars[(z * CY + y) * CX + x] =
+                    (unsigned char)(v < 0 ? 0 : v > 255 ? 255 : v);
+            }
+    assert_int_equal(vpRamp(c->dramp, sizeof(float), 3, dx, dy), VP_OK);
+    assert_int_equal(vpRamp(c->gramp, sizeof(float), 3, gx, gy), VP_OK);
+    for (int i = 0; i <= VP_NORM_MAX; i++)
+        c->shade[i] = (float)(i % 241) / 240.0f;
+    c->vpc = vpCreateContext();
+    assert_non_null(c->vpc);
+    assert_int_equal(vpSetVolumeSize(c->vpc, CX, CY, CZ), VP_OK);
+    assert_int_equal(vpSetVoxelSize(c->vpc, sizeof(CVox), 3, 2, 2), VP_OK);
+    assert_int_equal(vpSetVoxelField(c->vpc, 0, 2, offsetof(CVox, normal),
+                                     VP_NORM_MAX), VP_OK);
+    assert_int_equal(vpSetVoxelField(c->vpc, 1, 1, offsetof(CVox, density),
+                                     255), VP_OK);
+    assert_int_equal(vpSetVoxelField(c->vpc, 2, 1, offsetof(CVox, gradient),
+                                     VP_GRAD_MAX), VP_OK);
+    assert_int_equal(vpSetRawVoxels(c->vpc, c->vox, sizeof c->vox,
+                                    sizeof(CVox), CX * sizeof(CVox),
+                                    CX * CY * sizeof(CVox)), VP_OK);
+    assert_int_equal(vpVolumeNormals(c->vpc, c->scalars, n, 1, 2, 0), VP_OK);
+    assert_int_equal(vpSetClassifierTable(c->vpc, 0, 1, c->dramp,
+                                          sizeof c->dramp), VP_OK);
+    assert_int_equal(vpSetClassifierTable(c->vpc, 1, 2, c->gramp,
+                                          sizeof c->gramp), VP_OK);
+    assert_int_equal(vpSetd(c->vpc, VP_MIN_VOXEL_OPACITY, 0.05), VP_OK);
+    assert_int_equal(vpSetLookupShader(c->vpc, 1, 1, 0, c->shade,
+                                       sizeof c->shade, 0, NULL, 0), VP_OK);
+    assert_int_equal(vpSetImage(c->vpc, c->img, CIMG, CIMG, CIMG,
+                                VP_LUMINANCE), VP_OK);
+    assert_int_equal(vpCurrentMatrix(c->vpc, VP_MODEL), VP_OK);
+    assert_int_equal(vpRotate(c->vpc, VP_X_AXIS, 20.0), VP_OK);
+    assert_int_equal(vpRotate(c->vpc, VP_Y_AXIS, 35.0), VP_OK);
+    assert_int_equal(vpSetClientData(c->vpc, c), VP_OK);
+    assert_int_equal(vpSetCallback(c->vpc, VP_STATUS_FUNC,
+                                   (void *)status_seen), VP_OK);
+    c->caller = pthread_self();
+}
+
+/* The classified volume's Z copy as bytes (the copy classification makes;
+ * NULL if there is none), its length in *len. */
+static unsigned char *zcopy_bytes(const vpContext *vpc, size_t *len)
+{
+    const vpRLE *z;
+    size_t scans, bpv, n;
+    unsigned char *b, *p;
+
+    if (vpc->cv == NULL || (z = vpc->cv->axis[VP_Z_AXIS]) == NULL)
+        return NULL;
+    scans = (size_t)z->jlen * (size_t)z->klen + 1;
+    bpv = (size_t)vpc->cv->rle_bpv;
+    n = 2 * sizeof(size_t) + z->num_runs + z->num_voxels * bpv +
+        2 * scans * sizeof(size_t);
+    if ((b = p = malloc(n)) == NULL)
+        return NULL;
+    memcpy(p, &z->num_runs, sizeof(size_t));
+    p += sizeof(size_t);
+    memcpy(p, &z->num_voxels, sizeof(size_t));
+    p += sizeof(size_t);
+    memcpy(p, z->runs, z->num_runs);
+    p += z->num_runs;
+    if (z->num_voxels != 0)
+        memcpy(p, z->data, z->num_voxels * bpv);
+    p += z->num_voxels * bpv;
+    memcpy(p, z->scan_run, scans * sizeof(size_t));
+    p += scans * sizeof(size_t);
+    memcpy(p, z->scan_data, scans * sizeof(size_t));
+    *len = n;
+    return b;
+}
+
+/* 1 if the context's Z copy is ref's bytes */
+static int zcopy_is(const vpContext *vpc, const unsigned char *ref,
+                    size_t ref_len)
+{
+    size_t len = 0;
+    unsigned char *b = zcopy_bytes(vpc, &len);
+    int same = b != NULL && len == ref_len && memcmp(b, ref, len) == 0;
+    free(b);
+    return same;
+}
+
+/* the thread counts set between calls: up, down, repeated, back to one */
+static const int cthreads[] = { 2, 3, 3, 1, 2, 3, 1, 1, 2, 3, 2 };
+#define NCTHREADS ((int)(sizeof cthreads / sizeof cthreads[0]))
+
+static void test_classify_reuses_threads(void **state)
+{
+    static CScene c;
+    static unsigned char img1[CIMG * CIMG];
+    const int base = thread_count(), n = CX * CY * CZ;
+    unsigned char *ref;
+    size_t ref_len = 0;
+    int most = 0;
+    (void)state;
+    cscene_init(&c);
+    /* the references: one thread, no worker ever made */
+    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
+    ref = zcopy_bytes(c.vpc, &ref_len);
+    assert_non_null(ref);
+    /* a volume worth the test: some voxels kept, some dropped */
+    assert_true(c.vpc->cv->axis[VP_Z_AXIS]->num_voxels > (size_t)n / 20);
+    assert_true(c.vpc->cv->axis[VP_Z_AXIS]->num_voxels < (size_t)n / 2);
+    assert_int_equal(vpRenderClassifiedVolume(c.vpc), VP_OK);
+    memcpy(img1, c.img, sizeof img1);
+    if (base >= 0)
+        assert_int_equal(thread_count(), base);
+    for (int rep = 0; rep < 2; rep++)
+        for (int i = 0; i < NCTHREADS; i++) {
+            const int t = cthreads[i];
+            if (t > most)
+                most = t;
+            assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, t), VP_OK);
+            c.reports = c.elsewhere = 0;
+            assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
+            assert_true(zcopy_is(c.vpc, ref, ref_len));
+            assert_int_equal(vpClassifyScalars(c.vpc, c.scalars, n, 1, 2, 0),
+                             VP_OK);
+            assert_true(zcopy_is(c.vpc, ref, ref_len));
+            /* the application's callback only ever on its own thread */
+            assert_true(c.reports >= 4);
+            assert_false(c.elsewhere);
+            /* classification keeps its threads (one per part beyond the
+             * caller's, as many as the most parts asked for yet) and adds
+             * none per call: checked before any render has made some */
+            if (base >= 0)
+                assert_int_equal(thread_count(), base + most - 1);
+            /* and renders share them with classification */
+            memset(c.img, 0x55, sizeof c.img);
+            assert_int_equal(vpRenderClassifiedVolume(c.vpc), VP_OK);
+            assert_memory_equal(c.img, img1, sizeof img1);
+            if (base >= 0)
+                assert_int_equal(thread_count(), base + most - 1);
+        }
+    vpDestroyContext(c.vpc);
+    if (base >= 0)
+        assert_int_equal(thread_count(), base);
+    free(ref);
+}
+
+/* A child forked after classification made threads classifies with none
+ * of them (its context's pool starts afresh) to the same bytes. */
+static void test_classify_fork(void **state)
+{
+    static CScene c;
+    const int n = CX * CY * CZ;
+    unsigned char *ref;
+    size_t ref_len = 0;
+    pid_t pid;
+    int status;
+    (void)state;
+    cscene_init(&c);
+    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
+    ref = zcopy_bytes(c.vpc, &ref_len);
+    assert_non_null(ref);
+    assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, 3), VP_OK);
+    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
+    assert_true(zcopy_is(c.vpc, ref, ref_len));
+    fflush(NULL);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        int ok = 1;
+        alarm(20);              /* a hang ends the child, and so fails */
+        for (int i = 0; i < NCTHREADS; i++) {
+            ok &= vpSeti(c.vpc, VP_NUM_THREADS, cthreads[i]) == VP_OK;
+            ok &= vpClassifyScalars(c.vpc, c.scalars, n, 1, 2, 0) == VP_OK;
+            ok &= zcopy_is(c.vpc, ref, ref_len);
+            ok &= vpClassifyVolume(c.vpc) == VP_OK;
+            ok &= zcopy_is(c.vpc, ref, ref_len);
+        }
+        ok &= !c.elsewhere;
+        vpDestroyContext(c.vpc);
+        _exit(ok ? 0 : 1);
+    }
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    /* the parent's threads are untouched */
+    assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, 2), VP_OK);
+    assert_int_equal(vpClassifyScalars(c.vpc, c.scalars, n, 1, 2, 0), VP_OK);
+    assert_true(zcopy_is(c.vpc, ref, ref_len));
+    assert_false(c.elsewhere);
+    vpDestroyContext(c.vpc);
+    free(ref);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -299,6 +537,8 @@ int main(void)
         cmocka_unit_test(test_contexts_at_once),
         cmocka_unit_test(test_fork),
         cmocka_unit_test(test_render_reuses_threads),
+        cmocka_unit_test(test_classify_reuses_threads),
+        cmocka_unit_test(test_classify_fork),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
