@@ -22,9 +22,13 @@
  * alike.  -noskip turns VP_RAYCAST_SKIP_EMPTY off (every render).
  *
  * Usage: bench_raycast [-n reps] [-csv file] [-svg file] [-step d]
- *        [-angle deg] [-acc] [-noskip] [brainsmall.den]
+ *        [-angle deg] [-acc] [-noskip] [-cg] [brainsmall.den]
  * (-step: VP_RAYCAST_STEP; -angle: VP_STEREO_ANGLE; -acc: accuracy and
- * counts only)
+ * counts only; -cg: every render of the timing loop once, no accuracy,
+ * for instruction counts per render:
+ *   valgrind --tool=callgrind --collect-atstart=no bench_raycast -cg
+ * makes one dump per render, named like "field66 O0.1 pair-segment";
+ * needs valgrind/callgrind.h at build time)
  * Defaults: bench_raycast.csv and bench_raycast.svg in the current
  * directory; brainsmall from $VOLPACK_SHARED/data/brainsmall.den.
  */
@@ -36,6 +40,21 @@
 #include <time.h>
 #include "volpack.h"
 #include "bench_metrics.h"
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+/* -cg: each render collected and dumped by itself when run under
+ * callgrind (the requests do nothing otherwise) */
+#if defined(__has_include)
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define HAVE_CALLGRIND_H 1
+#endif
+#endif
+#ifndef HAVE_CALLGRIND_H
+#define CALLGRIND_TOGGLE_COLLECT ((void)0)
+#define CALLGRIND_DUMP_STATS_AT(s) ((void)(s))
+#endif
 
 #define IMG 256
 #define NMETH 3
@@ -50,6 +69,7 @@ typedef struct {
 static const double opacities[NOP] = { 0.1, 0.5 };
 static int acc_only;            /* -acc: accuracy and counts, no timing */
 static int noskip;              /* -noskip: VP_RAYCAST_SKIP_EMPTY 0 */
+static int cg_only;             /* -cg: each render once, for callgrind */
 static double angle = 1.0;      /* -angle: VP_STEREO_ANGLE, degrees */
 static const int methods[NMETH] = { VP_RAYCAST_POINT, VP_RAYCAST_SEGMENT,
                                     VP_RAYCAST_LINEAR };
@@ -68,6 +88,29 @@ static double now_ms(void)
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* the scene of the renders being timed, to name the -cg dumps */
+static const char *cur_vol = "";
+static double cur_op;
+
+static double t_begin(void)
+{
+    if (cg_only)
+        CALLGRIND_TOGGLE_COLLECT;
+    return now_ms();
+}
+
+static double t_end(double t0, const char *what)
+{
+    const double t = now_ms() - t0;
+    if (cg_only) {
+        char name[128];
+        CALLGRIND_TOGGLE_COLLECT;
+        snprintf(name, sizeof(name), "%s O%.1f %s", cur_vol, cur_op, what);
+        CALLGRIND_DUMP_STATS_AT(name);
+    }
+    return t;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -225,11 +268,19 @@ static void run(vpContext *vpc, double op, int reps, Row *row)
     int r, m, i, rays, term, lc, rc;
     if (t == NULL)
         exit(1);
+    memset(row, 0, sizeof(*row));
+    cur_op = op;
     for (i = 0; i < 256; i++)
         dens[i] = (float)(op * dens_unit[i]);
     CHECK(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05 * op));
     /* accuracy (deterministic, once) */
     CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE));
+    if (cg_only) {
+        /* one render first, so that the first counted one finds the
+         * allocator in the state all the others find it in */
+        CHECK(vpRenderStereo(vpc, LS, RS));
+        goto timing;
+    }
     CHECK(vpRenderStereo(vpc, LS, RS));
     row->copy_psnr = bm_psnr(LS, RS, IMG, IMG, IMG);
     CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE));
@@ -249,39 +300,40 @@ static void run(vpContext *vpc, double op, int reps, Row *row)
         row->rcomp[m] = rc;
         row->lcomp = lc;
     }
+timing:
     /* timing, interleaved */
     for (r = 0; r < (acc_only ? 0 : reps); r++) {
         double t0;
         view(vpc, +0.5 * angle);
-        t0 = now_ms();
+        t0 = t_begin();
         CHECK(vpRenderRayCast(vpc));
-        t[r * NCOL + 0] = now_ms() - t0;
+        t[r * NCOL + 0] = t_end(t0, "left");
         /* the same without empty-space skipping */
         CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, 0));
-        t0 = now_ms();
+        t0 = t_begin();
         CHECK(vpRenderRayCast(vpc));
-        t[r * NCOL + 4 + NMETH] = now_ms() - t0;
+        t[r * NCOL + 4 + NMETH] = t_end(t0, "left-noskip");
         CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, !noskip));
         view(vpc, -0.5 * angle);
-        t0 = now_ms();
+        t0 = t_begin();
         CHECK(vpRenderRayCast(vpc));
-        t[r * NCOL + 1] = now_ms() - t0;
+        t[r * NCOL + 1] = t_end(t0, "right");
         CHECK(vpSetImage(vpc, tiny, 1, 1, 1, VP_LUMINANCE));
-        t0 = now_ms();
+        t0 = t_begin();
         CHECK(vpRenderRayCast(vpc));
-        t[r * NCOL + 3] = now_ms() - t0;
+        t[r * NCOL + 3] = t_end(t0, "prep");
         CHECK(vpSetImage(vpc, img, IMG, IMG, IMG, VP_LUMINANCE));
         view(vpc, 0.0);
         CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE));
-        t0 = now_ms();
+        t0 = t_begin();
         CHECK(vpRenderStereo(vpc, L, R));
-        t[r * NCOL + 2] = now_ms() - t0;
+        t[r * NCOL + 2] = t_end(t0, "separate");
         CHECK(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE));
         for (m = 0; m < NMETH; m++) {
             CHECK(vpSeti(vpc, VP_RAYCAST_METHOD, methods[m]));
-            t0 = now_ms();
+            t0 = t_begin();
             CHECK(vpRenderStereo(vpc, L, R));
-            t[r * NCOL + 4 + m] = now_ms() - t0;
+            t[r * NCOL + 4 + m] = t_end(t0, mnames[m]);
         }
     }
     {
@@ -332,16 +384,26 @@ int main(int argc, char **argv)
             angle = atof(argv[++i]);
         else if (!strcmp(argv[i], "-acc")) acc_only = 1;
         else if (!strcmp(argv[i], "-noskip")) noskip = 1;
+        else if (!strcmp(argv[i], "-cg")) cg_only = 1;
         else if (argv[i][0] != '-') den = argv[i];
         else if (!strcmp(argv[i], "-v")) ;
         else {
             fprintf(stderr, "usage: bench_raycast [-n reps] [-csv file] "
                     "[-svg file] [-step d] [-angle deg] [-acc] [-noskip] "
-                    "[brainsmall.den]\n");
+                    "[-cg] [brainsmall.den]\n");
             return 2;
         }
     }
-    if (reps < 1) reps = 1;
+    if (reps < 1 || cg_only) reps = 1;
+#ifdef __GLIBC__
+    /* Every render allocates its classified volume (up to 12 MB here).
+     * glibc's adaptive threshold would hand the first of them fresh
+     * zero pages and later ones recycled memory to clear, so that costs
+     * depended on the order of the renders: keep all of them on the heap,
+     * cleared on every render, as in a program that renders repeatedly. */
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+#endif
     if (den == NULL && getenv("VOLPACK_SHARED") != NULL) {
         snprintf(denbuf, sizeof(denbuf), "%s/data/brainsmall.den",
                  getenv("VOLPACK_SHARED"));
@@ -365,6 +427,7 @@ int main(int argc, char **argv)
             set_density_brain();
             vpc = make_context(s, 128, 128, 84, &vox);
         }
+        cur_vol = vname[v];
         CHECK(vpSetd(vpc, VP_RAYCAST_STEP, step));
         CHECK(vpSeti(vpc, VP_RAYCAST_SKIP_EMPTY, !noskip));
         CHECK(vpSetd(vpc, VP_STEREO_ANGLE, angle));

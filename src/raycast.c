@@ -73,6 +73,7 @@ typedef struct {
     float *vox;                 /* (xlen+2)(ylen+2)(zlen+2)*PS */
     float minop;
     double maxop;
+    float maxop_f;              /* a float is >= maxop iff it is >= this */
     /* empty-space skipping: one byte per cell, 1 = every sample whose
      * trilinear support starts in the cell is exactly zero; NULL: off */
     unsigned char *empty;
@@ -126,6 +127,11 @@ static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
     V->st[2] = (ptrdiff_t)(px * py * PS);
     V->minop = (float)vpc->min_opacity;
     V->maxop = vpc->max_opacity;
+    /* the smallest float not below maxop: float opacities compare with it
+     * exactly as with maxop, without a conversion per compare */
+    V->maxop_f = (float)V->maxop;
+    if ((double)V->maxop_f < V->maxop)
+        V->maxop_f = nextafterf(V->maxop_f, INFINITY);
     n = px * py * pz;           /* at most 1026^3: no overflow in 64 bits */
     if (n > SIZE_MAX / sizeof(float) / PS)
         return vp_error(vpc, VPERROR_NO_MEMORY);
@@ -473,6 +479,27 @@ static void store_pixel(unsigned char *out, int type, int CH, const float *p)
     }
 }
 
+/* A row of accumulators (PS floats each) into pixels: store_pixel, with
+ * the common types' loops specialised (the target eyes' final pass) */
+static void store_row(unsigned char *out, int bpp, int type, int CH,
+                      const float *p, int PS, int n)
+{
+    int i;
+    if (type == VP_LUMINANCE && bpp == 1) {
+        for (i = 0; i < n; i++)
+            out[i] = to_byte(p[(size_t)i * PS]);
+    } else if (type == VP_RGB && bpp == 3 && CH == 3) {
+        for (i = 0; i < n; i++, out += 3, p += PS) {
+            out[0] = to_byte(p[0]);
+            out[1] = to_byte(p[1]);
+            out[2] = to_byte(p[2]);
+        }
+    } else {
+        for (i = 0; i < n; i++)
+            store_pixel(out + (size_t)i * bpp, type, CH, p + (size_t)i * PS);
+    }
+}
+
 /* ---- a whole render: one rendered eye, up to two re-projected ones ---- */
 
 typedef struct {
@@ -506,6 +533,10 @@ typedef struct {
     int direct;                 /* the rendered view is an output eye */
     /* per part */
     float *scratch;             /* linear: 2 * nmax * PS floats per part */
+    int *ivs;                   /* linear: 2 * (nmax + 4) ints per part:
+                                   at most (nmax + 1) / 2 runs of taken
+                                   samples, and the one behind the
+                                   termination point */
     RcCount cnt[VP_MAX_THREADS];
     int nparts;
 } RcJob;
@@ -515,12 +546,29 @@ static inline int64_t ceildiv(int64_t a, int64_t b)
     return a >= 0 ? (a + b - 1) / b : -((-a) / b);
 }
 
+/* llround(d) (halves away from zero), without the libm call that cost
+ * as much as the rest of a right ray's setup: d - trunc(d) is exact */
+static inline int64_t round_fix(double d)
+{
+    int64_t t;
+    double r;
+    if (!(fabs(d) < 0x1p62))
+        return (int64_t)llround(d);
+    t = (int64_t)d;
+    r = d - (double)t;
+    if (r >= 0.5)
+        t++;
+    else if (r <= -0.5)
+        t--;
+    return t;
+}
+
 static inline int64_t target_d0(const RcTarget *T, const RcEye *E, int x,
                                 int y)
 {
     double d = T->t[0][0] * x + T->t[0][1] * y + T->t[0][2] * E->s0 +
                T->t[0][3] - x;
-    return (int64_t)llround(d * (double)FIX_ONE);
+    return round_fix(d * (double)FIX_ONE);
 }
 
 /* floor(a / 2^VP_FIX), floor(a / 2^VP_FIX) rounded up: shifts, as every
@@ -625,13 +673,15 @@ static FORCE_INLINE void run_add(const RcJob *J, const RcTarget *T,
     }
 }
 
-/* Point or segment re-projection (and the plain ray cast: no targets). */
+/* Point or segment re-projection (and the plain ray cast: no targets);
+ * inlined with a constant nt, so that the plain ray cast carries no
+ * stereo code (left-eye segment composition has its own loop below). */
 static FORCE_INLINE void cast_ray_reproject(RcJob *J, int x, int y,
-                                            RcCount *k, const int PS)
+                                            RcCount *k, const int PS,
+                                            const int nt)
 {
     const RcVolume *V = J->V;
     const RcEye *E = J->E;
-    const int nt = J->ntargets;
     const int segment = J->method == VP_RAYCAST_SEGMENT;
     const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
     double b[3];
@@ -754,6 +804,171 @@ static FORCE_INLINE void cast_ray_reproject(RcJob *J, int x, int y,
     (void)ch;
 }
 
+/* Left-eye segment composition (VP_RAYCAST_SEGMENT, one target composited
+ * front to back): cast_ray_reproject's arithmetic, in the same order, with
+ * the open segment's state in locals (so that the compiler keeps it in
+ * registers: the target image is float memory it cannot otherwise tell
+ * apart) and the segment bookkeeping done once per segment: per sample
+ * there is one compare for the segment's end, the composite into the
+ * segment and the test that its merge would make the pixel opaque.
+ * Behind the termination point the right pixel is found once per
+ * segment, the samples still being composited one by one. */
+static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
+                                          const int PS)
+{
+    const RcVolume *V = J->V;
+    const RcEye *E = J->E;
+    const RcTarget *T = &J->tg[0];
+    const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
+    const float minop = V->minop, maxop = V->maxop_f;
+    const int64_t dx = T->dx;
+    const int W = J->W;
+    float *const row = T->img + (size_t)y * W * PS;
+    double b[3];
+    int nb, ne, n, ch, check = INT_MIN, lterm = 0;
+    float acc[4] = { 0.0f, 0.0f, 0.0f, 0.0f }, c[4];
+    /* the open segment: its pixel (NULL: none, or it takes nothing), the
+     * pixel's opacity when it opened, the segment's accumulator */
+    float *px = NULL, base = 0.0f, omb = 1.0f;
+    float sacc[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
+    int seg_end = INT_MIN;
+    long long lcomp = 0, tcomp = 0, skipped = 0, samples = 0;
+    int64_t d0;
+
+    ray_setup(E, V, x, y, b, &nb, &ne);
+    if (nb < ne && inside)
+        k->rays++;
+    d0 = target_d0(T, E, x, y);
+    if (!inside && nb < ne) {
+        /* a ray outside the left image feeds only the right one: samples
+         * behind the last that lands on it change nothing (the right
+         * column is monotonic in n, so they are all behind one bound) */
+        const int cz = target_col(x, d0, dx, ne - 1);
+        if (cz < 0 || cz >= W) {
+            const int low = cz < 0;
+            const int ca = target_col(x, d0, dx, nb);
+            int lo = nb, hi = ne - 1;   /* the first one off that side */
+            if (low ? ca < 0 : ca >= W)
+                return;
+            while (hi - lo > 1) {
+                const int mid = lo + (hi - lo) / 2;
+                const int cm = target_col(x, d0, dx, mid);
+                if (low ? cm < 0 : cm >= W)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            ne = hi;
+        }
+    }
+    for (n = nb; n < ne; n++) {
+        if (V->empty != NULL && n >= check) {
+            const int m = empty_until(E, V, b, n, ne, &check);
+            if (m > n) {
+                n = m - 1;
+                continue;
+            }
+        }
+        ray_sample(E, V, b, n, c, PS);
+        samples++;
+        if (!(c[PS - 1] > minop))
+            continue;
+        over(acc, c, PS);
+        lcomp++;
+        lterm = acc[PS - 1] >= maxop;
+        if (n >= seg_end) {
+            /* the previous segment's merge, the next one's opening */
+            const int col = target_col(x, d0, dx, n);
+            const int64_t m = next_change(d0, dx, n);
+            if (px != NULL && sacc[PS - 1] > 0.0f) {
+                over(px, sacc, PS);
+                tcomp++;
+            }
+            px = NULL;
+            base = 0.0f;
+            if (col >= 0 && col < W) {
+                float *const q = row + (size_t)col * PS;
+                base = q[PS - 1];
+                if (base >= maxop)
+                    skipped++;
+                else
+                    px = q;
+            }
+            omb = 1.0f - base;
+            for (ch = 0; ch < PS; ch++)
+                sacc[ch] = 0.0f;
+            seg_end = m >= ne ? ne : (int)m;
+        }
+        if (px != NULL) {
+            over(sacc, c, PS);
+            if (base + sacc[PS - 1] * omb >= maxop) {
+                /* this merge makes the pixel opaque: the right ray would
+                 * stop here, so the segment's other samples are dropped */
+                if (sacc[PS - 1] > 0.0f) {
+                    over(px, sacc, PS);
+                    tcomp++;
+                }
+                px = NULL;
+            }
+        }
+        if (lterm)
+            break;
+    }
+    if (px != NULL && sacc[PS - 1] > 0.0f) {
+        over(px, sacc, PS);
+        tcomp++;
+    }
+    if (lterm) {
+        if (inside)
+            k->term++;
+        /* behind the termination point: sample by sample into the right
+         * pixel, so that it stops on its own; segments whose pixel is
+         * opaque (or off the image) are jumped over */
+        n++;
+        while (n < ne) {
+            const int col = target_col(x, d0, dx, n);
+            const int64_t m64 = next_change(d0, dx, n);
+            const int m = m64 >= ne ? ne : (int)m64;
+            float *const q = col >= 0 && col < W ? row + (size_t)col * PS
+                                                 : NULL;
+            if (q == NULL) {
+                n = m;
+                continue;
+            }
+            while (n < m) {
+                if (q[PS - 1] >= maxop) {
+                    skipped++;
+                    n = m;
+                    break;
+                }
+                if (V->empty != NULL && n >= check) {
+                    const int e = empty_until(E, V, b, n, ne, &check);
+                    if (e > n) {
+                        n = e;
+                        continue;
+                    }
+                }
+                ray_sample(E, V, b, n, c, PS);
+                samples++;
+                if (c[PS - 1] > minop) {
+                    over(q, c, PS);
+                    tcomp++;
+                }
+                n++;
+            }
+        }
+    }
+    k->samples += samples;
+    k->tcomp[0] += tcomp;
+    k->skipped += skipped;
+    if (inside) {
+        k->lcomp += lcomp;
+        if (J->image != NULL)
+            store_pixel(J->image + (size_t)y * J->scan + (size_t)x * J->bpp,
+                        J->type, J->CH, acc);
+    }
+}
+
 /* First sample after n whose fix_ceil(p0 + m dx) differs from n's. */
 static inline int64_t next_ceil_change(int64_t p0, int64_t dx, int n)
 {
@@ -784,6 +999,121 @@ static FORCE_INLINE RcRun *lin_run(const RcJob *J, const RcTarget *T,
     return &run[i];
 }
 
+/* A ray pair's depth n: the mixes of this ray's sample c and the previous
+ * ray's p for the target pixels between them, into their runs. */
+static FORCE_INLINE void lin_pair(const RcJob *J, int y, int x, int n,
+                                  const float *c, const float *p,
+                                  const int64_t *d0, const int64_t *span,
+                                  const double *inv_span, RcRun (*run)[2],
+                                  RcCount *k, const int PS, const int nt)
+{
+    const float minop = J->V->minop;
+    int e, ch;
+    for (e = 0; e < nt; e++) {
+        const RcTarget *T = &J->tg[e];
+        const int64_t pa = (int64_t)x * FIX_ONE + d0[e] + n * T->dx;
+        const int64_t pb = pa + span[e];
+        const int Xlo = (int)fix_ceil(pa < pb ? pa : pb);
+        const int Xhi = (int)fix_ceil(pa < pb ? pb : pa);
+        int X;
+        for (X = Xlo; X < Xhi; X++) {
+            RcRun *r = lin_run(J, T, run[e], X, Xlo, Xhi, y, k, e, PS);
+            float s[4], w;
+            if (r->dead)
+                continue;
+            w = (float)((double)((int64_t)X * FIX_ONE - pa) * inv_span[e]);
+            for (ch = 0; ch < PS; ch++)
+                s[ch] = c[ch] * (1.0f - w) + p[ch] * w;
+            if (!(s[PS - 1] > minop))
+                continue;
+            run_add(J, T, r, s, y, k, e, PS);
+        }
+    }
+}
+
+/* lin_pair over the depths [m, s1) of a ray pair with one front-to-back
+ * target (left-eye mode).  The pair's pixel set changes only every
+ * d_img/(d_ray sin(angle)) samples: it is found once per stretch, and a
+ * stretch with one pixel (the usual case) is accumulated with the run in
+ * locals.  Runs open at the first depth whose samples are not both 0, as
+ * in lin_pair, so the counts are the same too. */
+static FORCE_INLINE void lin_span(const RcJob *J, int y, int x, int m, int s1,
+                                  const float *cur, const float *prev,
+                                  int64_t d0, int64_t span, double inv_span,
+                                  RcRun *run, RcCount *k, const int PS,
+                                  const int zero_skips)
+{
+    const RcTarget *T = &J->tg[0];
+    const float minop = J->V->minop, maxop = J->V->maxop_f;
+    const int64_t dx = T->dx, p0 = (int64_t)x * FIX_ONE + d0;
+    int ch;
+    while (m < s1) {
+        const int64_t pa = p0 + m * dx, pb = pa + span;
+        const int Xlo = (int)fix_ceil(pa < pb ? pa : pb);
+        const int Xhi = (int)fix_ceil(pa < pb ? pb : pa);
+        const int64_t e0 = next_ceil_change(p0, dx, m);
+        const int64_t e1 = next_ceil_change(p0 + span, dx, m);
+        const int64_t e = e0 < e1 ? e0 : e1;
+        const int mend = e < s1 ? (int)e : s1;
+        if (Xhi - Xlo != 1) {
+            for (; m < mend; m++) {
+                const float *c = cur + (size_t)m * PS;
+                const float *p = prev + (size_t)m * PS;
+                if (zero_skips && c[PS - 1] == 0.0f && p[PS - 1] == 0.0f)
+                    continue;
+                lin_pair(J, y, x, m, c, p, &d0, &span, &inv_span,
+                         (RcRun (*)[2])run, k, PS, 1);
+            }
+            continue;
+        }
+        {
+            const int64_t XF = (int64_t)Xlo * FIX_ONE;
+            RcRun *r = NULL;
+            float acc[4] = { 0.0f, 0.0f, 0.0f, 0.0f }, base = 0.0f,
+                  omb = 1.0f;
+            for (; m < mend; m++) {
+                const float *c = cur + (size_t)m * PS;
+                const float *p = prev + (size_t)m * PS;
+                float sm[4], w;
+                if (zero_skips && c[PS - 1] == 0.0f && p[PS - 1] == 0.0f)
+                    continue;
+                if (r == NULL) {
+                    r = lin_run(J, T, run, Xlo, Xlo, Xhi, y, k, 0, PS);
+                    if (r->dead) {
+                        r = NULL;
+                        m = mend;
+                        break;
+                    }
+                    for (ch = 0; ch < PS; ch++)
+                        acc[ch] = r->acc[ch];
+                    base = r->base;
+                    omb = 1.0f - base;
+                }
+                w = (float)((double)(XF - (p0 + m * dx)) * inv_span);
+                for (ch = 0; ch < PS; ch++)
+                    sm[ch] = c[ch] * (1.0f - w) + p[ch] * w;
+                if (!(sm[PS - 1] > minop))
+                    continue;
+                over(acc, sm, PS);
+                if (base + acc[PS - 1] * omb >= maxop) {
+                    /* as run_add: merged at once, the rest dropped */
+                    for (ch = 0; ch < PS; ch++)
+                        r->acc[ch] = acc[ch];
+                    run_flush(J, T, r, y, k, 0, PS);
+                    r->col = Xlo;
+                    r->dead = 1;
+                    r = NULL;
+                    m = mend;
+                    break;
+                }
+            }
+            if (r != NULL)
+                for (ch = 0; ch < PS; ch++)
+                    r->acc[ch] = acc[ch];
+        }
+    }
+}
+
 /* Linearly-interpolated re-projection of one scanline (section 4).  Rays
  * run in the scan order (right to left when the disparity grows with
  * depth), and prev, the 1-D array of the paper, keeps the previous ray's
@@ -799,22 +1129,39 @@ static FORCE_INLINE RcRun *lin_run(const RcJob *J, const RcTarget *T,
  * accumulated in a run merged once (as segment composition).  After the
  * rendered ray terminates, a sample is taken only if one of the pixels
  * it feeds (in this pair or the next) is not opaque, a test made once
- * per segment. */
+ * per segment.
+ *
+ * In front of the termination point a ray's samples do not depend on the
+ * target image, so a ray is first sampled up to it in a loop like the
+ * plain ray cast's (empty space cleared at once), recording the runs of
+ * samples taken (iv: start, end pairs; elsewhere the array is 0); the
+ * pair is then mixed over the union of this ray's and the previous
+ * ray's runs only, in depth order; behind the termination point the two
+ * go on interleaved, as the test whether a sample is needed must see the
+ * pair's merges in front of it. */
 static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
-                                         float *cur, RcCount *k, const int PS)
+                                         float *cur, int *piv, int *civ,
+                                         RcCount *k, const int PS,
+                                         const int nt)
 {
     const RcVolume *V = J->V;
     const RcEye *E = J->E;
-    const int nt = J->ntargets;
     const int zero_skips = V->minop >= 0.0f;
+    const float minop = V->minop, maxop = V->maxop_f;
+    const int direct = J->direct;
     int pnb = 0, pne = 0, havep = 0, xp = 0, x, e;
+    /* the arrays are 0 outside the samples the ray that filled them
+     * wrote, [dlo, dhi) (cleared when reused): a missing sample reads as
+     * 0, which mixes exactly as the missing term (w is in [0, 1]) */
+    int cdlo = 0, cdhi = 0, pdlo = 0, pdhi = 0;
+    int pniv = 0;                 /* piv's pairs */
     int64_t pd0[2] = { 0, 0 };
     const int xs = J->dir > 0 ? J->x0 : J->x1 - 1;
 
     for (x = xs; x >= J->x0 && x < J->x1; x += J->dir) {
         const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
         double b[3];
-        int nb, ne, n, lo, hi, lterm = 0, ch, i;
+        int nb, ne, n, lo, hi, lterm = 0, ch, i, niv, nterm;
         int zero_end = INT_MIN;   /* samples below it are known 0 */
         int check = INT_MIN;      /* the next empty-space test */
         int64_t skip_end = INT64_MIN; /* after termination: not needed */
@@ -838,36 +1185,178 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
         ray_setup(E, V, x, y, b, &nb, &ne);
         if (nb < ne && inside)
             k->rays++;
+        /* what cur still holds from two rays ago, outside [nb, ne) (inside,
+         * every sample is written below) */
+        if (cdlo < cdhi) {
+            const int a = cdhi < nb ? cdhi : nb;
+            const int z = cdlo > ne ? cdlo : ne;
+            if (nb >= ne) {
+                memset(cur + (size_t)cdlo * PS, 0,
+                       (size_t)(cdhi - cdlo) * PS * sizeof(float));
+            } else {
+                if (cdlo < a)
+                    memset(cur + (size_t)cdlo * PS, 0,
+                           (size_t)(a - cdlo) * PS * sizeof(float));
+                if (z < cdhi)
+                    memset(cur + (size_t)z * PS, 0,
+                           (size_t)(cdhi - z) * PS * sizeof(float));
+            }
+        }
+        cdlo = nb;
+        cdhi = nb < ne ? ne : nb;
         lo = nb < ne ? nb : pnb;
         hi = nb < ne ? ne : pne;
         if (havep && pnb < pne) {
             if (pnb < lo) lo = pnb;
             if (pne > hi) hi = pne;
         }
-        for (n = lo; n < hi; n++) {
+        /* in front of the termination point: the samples */
+        niv = 0;
+        n = nb;
+        {
+            int run_s = -1;     /* the open run of taken samples */
+            float cl[4];
+            long long taken = 0, lc = 0;
+            while (n < ne) {
+                float *const c = cur + (size_t)n * PS;
+                if (V->empty != NULL && n >= check) {
+                    const int m = empty_until(E, V, b, n, ne, &check);
+                    if (m > n) {
+                        if (run_s >= 0) {
+                            civ[2 * niv] = run_s;
+                            civ[2 * niv + 1] = n;
+                            niv++;
+                            run_s = -1;
+                        }
+                        memset(c, 0, (size_t)(m - n) * PS * sizeof(float));
+                        n = m;
+                        continue;
+                    }
+                }
+                if (run_s < 0)
+                    run_s = n;
+                /* sampled into registers: through the pointer, every
+                 * store into the array could alias the volume's floats */
+                ray_sample(E, V, b, n, cl, PS);
+                for (ch = 0; ch < PS; ch++)
+                    c[ch] = cl[ch];
+                taken++;
+                n++;
+                if (direct && cl[PS - 1] > minop) {
+                    over(acc, cl, PS);
+                    lc++;
+                    if (acc[PS - 1] >= maxop) {
+                        lterm = 1;
+                        if (inside)
+                            k->term++;
+                        break;
+                    }
+                }
+            }
+            if (run_s >= 0) {
+                civ[2 * niv] = run_s;
+                civ[2 * niv + 1] = n;
+                niv++;
+            }
+            k->samples += taken;
+            if (inside)
+                k->lcomp += lc;
+        }
+        nterm = nb < ne ? n : lo;
+        /* ... and the pair's mixes there, over the union of the two rays'
+         * runs of samples (both are 0 elsewhere) */
+        if (havep) {
+            int i = 0, j = 0;
+            while (i < niv || j < pniv) {
+                int s0, s1, m;
+                if (j >= pniv || (i < niv && civ[2 * i] <= piv[2 * j])) {
+                    s0 = civ[2 * i];
+                    s1 = civ[2 * i + 1];
+                    i++;
+                } else {
+                    s0 = piv[2 * j];
+                    s1 = piv[2 * j + 1];
+                    j++;
+                }
+                for (;;) {
+                    if (i < niv && civ[2 * i] <= s1) {
+                        if (civ[2 * i + 1] > s1) s1 = civ[2 * i + 1];
+                        i++;
+                    } else if (j < pniv && piv[2 * j] <= s1) {
+                        if (piv[2 * j + 1] > s1) s1 = piv[2 * j + 1];
+                        j++;
+                    } else {
+                        break;
+                    }
+                }
+                if (s1 > nterm)
+                    s1 = nterm;
+                if (nt == 1 && J->tg[0].fwd) {
+                    lin_span(J, y, x, s0, s1, cur, prev, d0[0], span[0],
+                             inv_span[0], run[0], k, PS, zero_skips);
+                    s0 = s1;
+                }
+                for (m = s0; m < s1; m++) {
+                    const float *c = cur + (size_t)m * PS;
+                    const float *p = prev + (size_t)m * PS;
+                    /* positions that are not in a run are skipped only
+                     * when zero samples are (else both runs cover every
+                     * sample of their rays) */
+                    if (zero_skips && c[PS - 1] == 0.0f && p[PS - 1] == 0.0f)
+                        continue;
+                    lin_pair(J, y, x, m, c, p, d0, span, inv_span, run, k,
+                             PS, nt);
+                }
+                if (s1 >= nterm)
+                    break;
+            }
+        }
+        /* behind it: both, interleaved */
+        if (nterm < ne) {
+            civ[2 * niv] = nterm;
+            civ[2 * niv + 1] = ne;
+            niv++;
+        }
+        for (n = nterm; n < hi; n++) {
             float *c = cur + (size_t)n * PS;
             const float *p = prev + (size_t)n * PS;
             const int have_c = n >= nb && n < ne;
-            const int have_p = havep && n >= pnb && n < pne;
+            if (lterm && have_c && n < skip_end) {
+                /* a stretch of samples that are not needed: 0, and the
+                 * pair's pixels there are opaque (their runs dead), so
+                 * only the runs' opening is left, where prev is not 0
+                 * (the loop below, sample by sample, does the same) */
+                const int m = skip_end < ne ? (int)skip_end : ne;
+                memset(c, 0, (size_t)(m - n) * PS * sizeof(float));
+                if (havep)
+                    for (; n < m; n++) {
+                        const float *q = prev + (size_t)n * PS;
+                        if (zero_skips && q[PS - 1] == 0.0f)
+                            continue;
+                        lin_pair(J, y, x, n, cur + (size_t)n * PS, q, d0,
+                                 span, inv_span, run, k, PS, nt);
+                    }
+                n = m - 1;
+                continue;
+            }
             if (zero_skips && have_c && n < zero_end) {
                 /* in empty space on this ray: where the previous ray's
                  * samples are 0 too there is nothing to do (as below, in
-                 * a tight loop) */
+                 * a tight loop; prev is 0 where it has no sample) */
                 int m = n;
-                while (m < zero_end &&
-                       (!(havep && m >= pnb && m < pne) ||
-                        prev[(size_t)m * PS + PS - 1] == 0.0f)) {
-                    for (ch = 0; ch < PS; ch++)
-                        cur[(size_t)m * PS + ch] = 0.0f;
+                while (m < zero_end && prev[(size_t)m * PS + PS - 1] == 0.0f)
                     m++;
-                }
                 if (m > n) {
+                    memset(c, 0, (size_t)(m - n) * PS * sizeof(float));
                     n = m - 1;
                     continue;
                 }
             }
             if (have_c) {
-                int take = n >= zero_end;
+                /* a sample known not to be needed is not even looked up
+                 * in the empty-space grid (the grid's answers do not
+                 * depend on where it is asked, so nothing else changes) */
+                int take = n >= zero_end && !(lterm && n < skip_end);
                 if (take && V->empty != NULL && n >= check) {
                     zero_end = empty_until(E, V, b, n, ne, &check);
                     take = zero_end <= n;
@@ -893,7 +1382,7 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
                         for (X = fix_ceil(a0); X * FIX_ONE < a1; X++)
                             if (X >= 0 && X < J->W &&
                                 T->img[((size_t)y * J->W + X) * PS + PS - 1] <
-                                    V->maxop) {
+                                    maxop) {
                                 needed = 1;
                                 break;
                             }
@@ -910,13 +1399,16 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
                     }
                 }
                 if (take) {
-                    ray_sample(E, V, b, n, c, PS);
+                    float cl[4];
+                    ray_sample(E, V, b, n, cl, PS);
+                    for (ch = 0; ch < PS; ch++)
+                        c[ch] = cl[ch];
                     k->samples++;
-                    if (J->direct && !lterm && c[PS - 1] > V->minop) {
+                    if (J->direct && !lterm && c[PS - 1] > minop) {
                         over(acc, c, PS);
                         if (inside)
                             k->lcomp++;
-                        if (acc[PS - 1] >= V->maxop) {
+                        if (acc[PS - 1] >= maxop) {
                             lterm = 1;
                             if (inside)
                                 k->term++;
@@ -927,37 +1419,19 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
                         c[ch] = 0.0f;
                 }
             }
-            if (!havep || (!have_p && !have_c))
+            if (!havep)
                 continue;
-            /* two transparent samples mix to one that is skipped: the
-             * pair's runs need not even be looked at (a run's merge may
-             * come later, but into its own pixel, in the same order) */
-            if (zero_skips && (!have_c || c[PS - 1] == 0.0f) &&
-                (!have_p || p[PS - 1] == 0.0f))
+            if (zero_skips) {
+                /* two transparent samples mix to one that is skipped: the
+                 * pair's runs need not even be looked at (a run's merge
+                 * may come later, but into its own pixel, in the same
+                 * order) */
+                if (c[PS - 1] == 0.0f && p[PS - 1] == 0.0f)
+                    continue;
+            } else if (!have_c && !(n >= pnb && n < pne)) {
                 continue;
-            for (e = 0; e < nt; e++) {
-                const RcTarget *T = &J->tg[e];
-                const int64_t pa = (int64_t)x * FIX_ONE + d0[e] + n * T->dx;
-                const int64_t pb = pa + span[e];
-                const int Xlo = (int)fix_ceil(pa < pb ? pa : pb);
-                const int Xhi = (int)fix_ceil(pa < pb ? pb : pa);
-                int X;
-                for (X = Xlo; X < Xhi; X++) {
-                    RcRun *r = lin_run(J, T, run[e], X, Xlo, Xhi, y, k, e,
-                                       PS);
-                    float s[4], w;
-                    if (r->dead)
-                        continue;
-                    w = (float)((double)((int64_t)X * FIX_ONE - pa) *
-                                inv_span[e]);
-                    for (ch = 0; ch < PS; ch++)
-                        s[ch] = (have_c ? c[ch] * (1.0f - w) : 0.0f) +
-                                (have_p ? p[ch] * w : 0.0f);
-                    if (!(s[PS - 1] > V->minop))
-                        continue;
-                    run_add(J, T, r, s, y, k, e, PS);
-                }
             }
+            lin_pair(J, y, x, n, c, p, d0, span, inv_span, run, k, PS, nt);
         }
         for (e = 0; e < nt; e++)
             for (i = 0; i < 2; i++)
@@ -968,8 +1442,17 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
         /* this ray becomes the previous one */
         {
             float *t = prev;
+            int *ti = piv;
+            int t0 = pdlo, t1 = pdhi;
             prev = cur;
             cur = t;
+            piv = civ;
+            civ = ti;
+            pniv = niv;
+            pdlo = cdlo;
+            pdhi = cdhi;
+            cdlo = t0;
+            cdhi = t1;
         }
         pnb = nb;
         pne = ne;
@@ -978,6 +1461,13 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
         for (e = 0; e < nt; e++)
             pd0[e] = d0[e];
     }
+    /* both arrays 0 again for the next row */
+    if (cdlo < cdhi)
+        memset(cur + (size_t)cdlo * PS, 0,
+               (size_t)(cdhi - cdlo) * PS * sizeof(float));
+    if (pdlo < pdhi)
+        memset(prev + (size_t)pdlo * PS, 0,
+               (size_t)(pdhi - pdlo) * PS * sizeof(float));
 }
 
 /* One row of a job with a constant sample size PS. */
@@ -987,13 +1477,30 @@ static FORCE_INLINE void cast_row(RcJob *J, int y, int index, RcCount *k,
     int x;
     if (J->ntargets >= 1 && J->method == VP_RAYCAST_LINEAR) {
         float *s = J->scratch + (size_t)index * 2 * J->E->nmax * PS;
-        cast_row_linear(J, y, s, s + (size_t)J->E->nmax * PS, k, PS);
+        int *iv = J->ivs + (size_t)index * 2 * (J->E->nmax + 4);
+        if (J->ntargets == 1)
+            cast_row_linear(J, y, s, s + (size_t)J->E->nmax * PS, iv,
+                            iv + J->E->nmax + 4, k, PS, 1);
+        else
+            cast_row_linear(J, y, s, s + (size_t)J->E->nmax * PS, iv,
+                            iv + J->E->nmax + 4, k, PS, 2);
+    } else if (J->ntargets == 0) {
+        for (x = J->x0; x < J->x1; x++)
+            cast_ray_reproject(J, x, y, k, PS, 0);
+    } else if (J->ntargets == 1 && J->method == VP_RAYCAST_SEGMENT) {
+        /* left-eye mode: the target is composited front to back */
+        if (J->dir > 0)
+            for (x = J->x0; x < J->x1; x++)
+                cast_ray_segment(J, x, y, k, PS);
+        else
+            for (x = J->x1 - 1; x >= J->x0; x--)
+                cast_ray_segment(J, x, y, k, PS);
     } else if (J->dir > 0) {
         for (x = J->x0; x < J->x1; x++)
-            cast_ray_reproject(J, x, y, k, PS);
+            cast_ray_reproject(J, x, y, k, PS, J->ntargets);
     } else {
         for (x = J->x1 - 1; x >= J->x0; x--)
-            cast_ray_reproject(J, x, y, k, PS);
+            cast_ray_reproject(J, x, y, k, PS, J->ntargets);
     }
 }
 
@@ -1284,7 +1791,7 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
         RcTarget *T = &J.tg[e];
         T->fwd = T->dx == 0 || (T->dx > 0) == (J.dir < 0);
     }
-    for (e = 0; e < 2; e++) {
+    for (e = middle ? 0 : 1; e < 2; e++) {
         fimg[e] = vp_calloc(vpc, (size_t)W * H * V.PS * sizeof(float),
                             "ray-cast eye");
         if (fimg[e] == NULL) {
@@ -1300,9 +1807,12 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
         J.image = left_image;
     }
     if (J.method == VP_RAYCAST_LINEAR) {
-        J.scratch = vp_alloc(vpc, (size_t)J.nparts * 2 * E.nmax * V.PS *
-                                      sizeof(float), "ray-cast rays");
-        if (J.scratch == NULL) {
+        /* zeroed: cast_row_linear keeps it 0 outside the samples it holds */
+        J.scratch = vp_calloc(vpc, (size_t)J.nparts * 2 * E.nmax * V.PS *
+                                       sizeof(float), "ray-cast rays");
+        J.ivs = vp_alloc(vpc, (size_t)J.nparts * 2 * (E.nmax + 4) *
+                                  sizeof(int), "ray-cast sample runs");
+        if (J.scratch == NULL || J.ivs == NULL) {
             r = vp_error(vpc, VPERROR_NO_MEMORY);
             goto done;
         }
@@ -1311,18 +1821,17 @@ vpResult vp_raycast_stereo(vpContext *vpc, unsigned char *left_image,
     {
         const size_t scan = (size_t)vpc->image_bytes_per_scan;
         const int bpp = vp_pixel_bytes(vpc->pixel_type);
-        int x, y;
+        int y;
         for (e = middle ? 0 : 1; e < 2; e++) {
             unsigned char *img = e == 0 ? left_image : right_image;
             for (y = 0; y < H; y++)
-                for (x = 0; x < W; x++)
-                    store_pixel(img + (size_t)y * scan + (size_t)x * bpp,
-                                vpc->pixel_type, V.CH,
-                                fimg[e] + ((size_t)y * W + x) * V.PS);
+                store_row(img + (size_t)y * scan, bpp, vpc->pixel_type,
+                          V.CH, fimg[e] + (size_t)y * W * V.PS, V.PS, W);
         }
     }
 done:
     vp_free(vpc, J.scratch);
+    vp_free(vpc, J.ivs);
     vp_free(vpc, fimg[0]);
     vp_free(vpc, fimg[1]);
     eye_free(vpc, &E);

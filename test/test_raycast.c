@@ -3,7 +3,8 @@
  * (VP_STEREO_RENDERER = VP_RENDERER_RAYCAST): options and bad input,
  * every pixel type, agreement with the shear-warp image, angle 0, the
  * exact eyes, each re-projection method against the separately ray-cast
- * right eye, the composite counts, thread independence, empty-space
+ * right eye, the composite counts, the image edges (right pixels fed by
+ * left rays outside the left image), thread independence, empty-space
  * skipping (bit-identical images with and without it).
  *
  * Most checks use a small built-in volume (32^3 smooth field with three
@@ -639,6 +640,49 @@ static void test_composite_ratio(void **state)
     small_free(s);
 }
 
+/*
+ * The image edges: zoomed in, the volume crosses every edge of the image,
+ * so right pixels near the edges get samples of left rays outside the
+ * left image (cast for the right eye only, and cut short behind their
+ * last sample that lands on it).  Point and segment assign every sample to
+ * the same pixel, so their right eyes differ only by float rounding, also
+ * in the edge columns; both disparity directions (a mirrored view), with
+ * and without early termination.
+ */
+static void test_image_edges(void **state)
+{
+    small_vol *s = small_create(0, 0.5);
+    vpContext *vpc = s->vpc;
+    static unsigned char RP[NS];
+    int mirror, ert, y;
+    (void)state;
+    for (mirror = 0; mirror < 2; mirror++)
+        for (ert = 0; ert < 2; ert++) {
+            int edge = 0, maxerr, col;
+            assert_int_equal(vpCurrentMatrix(vpc, VP_VIEW), VP_OK);
+            assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
+            assert_int_equal(vpScale(vpc, mirror ? -1.7 : 1.7, 1.7, 1.7),
+                             VP_OK);
+            assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY,
+                                    ert ? 0.9 : 1.0), VP_OK);
+            rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_POINT, 6.0, L, RP,
+                      NS);
+            rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_SEGMENT, 6.0, L, R,
+                      NS);
+            for (y = 0; y < SW; y++)
+                for (col = 0; col < SW; col += SW - 1)
+                    edge += RP[y * SW + col] != 0;
+            maxerr = tu_max_abs_error(RP, R, NS);
+            print_message("# edges, mirror %d, ERT %s: %d edge pixels lit, "
+                          "segment vs point max error %d\n", mirror,
+                          ert ? "0.9" : "1.0", edge, maxerr);
+            /* the volume reaches both edge columns */
+            assert_true(edge > SW / 2);
+            assert_true(maxerr <= 1);
+        }
+    small_free(s);
+}
+
 /* ---- brainsmall ---- */
 
 #define BW 72
@@ -733,6 +777,7 @@ int main(void)
         cmocka_unit_test(test_skip_empty),
         cmocka_unit_test(test_quality_small),
         cmocka_unit_test(test_composite_ratio),
+        cmocka_unit_test(test_image_edges),
         cmocka_unit_test(test_brain),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
