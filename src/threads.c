@@ -16,7 +16,28 @@
 #include <pthread.h>
 #include <string.h>
 #include <unistd.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include "vp_internal.h"
+
+/* How long a kept thread, or the poster waiting for the parts, polls
+ * before it sleeps on its condition variable.  Waking a sleeping thread
+ * costs 25 to 50 microseconds on this 2-core VM (a task of 6 us on two
+ * threads took 29 to 54 us a call), and a render posts two tasks (the
+ * compositing bands, then the warp rows) a few tens of microseconds
+ * apart; polling through that gap makes the second post, and the wait for
+ * the parts, cost a microsecond.  Every poll takes the pool's mutex, so
+ * the shared state is only ever read under it (and a thread checker sees
+ * no unordered access).  A worker burns at most this long after a task. */
+#define VP_SPIN_US 150
+
+static inline void spin_pause(void)
+{
+#if defined(__SSE2__)
+    _mm_pause();
+#endif
+}
 
 /* vp_parallel_all's start gate: threads wait until all exist */
 typedef struct {
@@ -130,6 +151,15 @@ static void *pool_worker(void *p)
     unsigned long seen = 0;
     pthread_mutex_lock(&P->mu);
     for (;;) {
+        if (!P->quit && P->gen == seen) {
+            const long long t0 = vp_now_us();
+            do {
+                pthread_mutex_unlock(&P->mu);
+                spin_pause();
+                pthread_mutex_lock(&P->mu);
+            } while (!P->quit && P->gen == seen &&
+                     vp_now_us() - t0 < VP_SPIN_US);
+        }
         while (!P->quit && P->gen == seen)
             pthread_cond_wait(&P->work, &P->mu);
         if (P->quit)
@@ -218,6 +248,14 @@ static int pool_run(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
     pthread_mutex_unlock(&P->mu);
     fn(arg, 0, count);
     pthread_mutex_lock(&P->mu);
+    if (P->remaining > 0) {
+        const long long t0 = vp_now_us();
+        do {
+            pthread_mutex_unlock(&P->mu);
+            spin_pause();
+            pthread_mutex_lock(&P->mu);
+        } while (P->remaining > 0 && vp_now_us() - t0 < VP_SPIN_US);
+    }
     while (P->remaining > 0)
         pthread_cond_wait(&P->done, &P->mu);
     pthread_mutex_unlock(&P->mu);

@@ -829,12 +829,15 @@ void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
     if (j.ow <= 0 || j.oh <= 0)
         return;
     find_live(&j, &buf);
-    /* waking one of the context's threads costs some 5-11 microseconds
-     * here (creating one 35), 32K pixels about 40: smaller bands do not
-     * pay */
+    /* A thread's band must pay for waking it (some 5-15 microseconds)
+     * and for reading intermediate rows that the other threads composited
+     * into their own caches: at 256 x 256 (64K pixels) two threads warped
+     * in 0.095-0.103 ms against 0.070-0.072 on one, at 512 x 512 in
+     * 0.15-0.19 against 0.21 (bench_warp), so a band is at least 64K
+     * output pixels. */
     n = vpc->num_threads;
-    if ((int64_t)n * 32768 > (int64_t)j.ow * j.oh)
-        n = (int)((int64_t)j.ow * j.oh / 32768);
+    if ((int64_t)n * 65536 > (int64_t)j.ow * j.oh)
+        n = (int)((int64_t)j.ow * j.oh / 65536);
     if (n > j.oh)
         n = j.oh;
     if (n < 1)
