@@ -165,6 +165,14 @@ static void die(const char *what, const Lib *L, vpResult r)
     do { vpResult r_ = (L)->call; if (r_ != VP_OK) die(#call, (L), r_); } \
     while (0)
 
+/* Sleeps about us microseconds (nanosleep; interrupted sleeps resume). */
+static void pause_us(long us)
+{
+    struct timespec ts = { 0, us * 1000L }, rem;
+    while (nanosleep(&ts, &rem) != 0)
+        ts = rem;
+}
+
 static void *xmalloc(size_t n)
 {
     void *p = malloc(n ? n : 1);
@@ -948,6 +956,11 @@ static void section_reference(void)
                     ref_ctx_render(&ctx[k]);
                     t[k][r] = now_ms() - t0;
                     all[k][y * reps + r] = t[k][r];
+                    /* untimed: a context's kept threads poll for up to
+                     * 150 us after a task (src/threads.c); the next
+                     * configuration must not share the cores with them,
+                     * as no program rendering one context would */
+                    pause_us(300);
                 }
             for (int k = 0; k < R_N; k++)
                 m[k] = ctx[k].vpc != NULL ? median(t[k], reps) : NAN;
