@@ -11,17 +11,6 @@
 #include <xmmintrin.h>
 #endif
 
-/* The smallest float f with (double)f >= m: for every float x, x >= f
- * exactly when (double)x >= m, so the per-sample opacity test can stay
- * in float without changing a single decision. */
-static inline float vp_float_at_least(double m)
-{
-    float f = (float)m;
-    if ((double)f < m)
-        f = nextafterf(f, INFINITY);
-    return f;
-}
-
 /* Advances a run cursor by m voxel positions: whole runs at a time, the
  * data pointer by the non-transparent voxels passed.  Returns the new run
  * pointer; *left may end at 0 (the caller normalizes).  Runs alternate,

@@ -129,9 +129,7 @@ static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
     V->maxop = vpc->max_opacity;
     /* the smallest float not below maxop: float opacities compare with it
      * exactly as with maxop, without a conversion per compare */
-    V->maxop_f = (float)V->maxop;
-    if ((double)V->maxop_f < V->maxop)
-        V->maxop_f = nextafterf(V->maxop_f, INFINITY);
+    V->maxop_f = vp_float_at_least(V->maxop);
     n = px * py * pz;           /* at most 1026^3: no overflow in 64 bits */
     if (n > SIZE_MAX / sizeof(float) / PS)
         return vp_error(vpc, VPERROR_NO_MEMORY);
@@ -673,6 +671,59 @@ static FORCE_INLINE void run_add(const RcJob *J, const RcTarget *T,
     }
 }
 
+/* Behind the left ray's termination point (left-eye mode, one target
+ * composited front to back), from sample n of row y's ray x: the ray
+ * goes on for the right eye only, sample by sample into the right pixel
+ * so that it stops on its own; the right pixel is found once per stretch
+ * of samples that land on it, and stretches whose pixel is opaque or off
+ * the image (where row + col would already be undefined: fuzz_render
+ * found it, test/corpus/render-raycast-offrow.rnd) are jumped over. */
+static FORCE_INLINE void feed_behind(const RcJob *J, const double *b, int x,
+                                     int y, int64_t d0, int n, int ne,
+                                     int check,
+                                     const int PS, long long *samples,
+                                     long long *tcomp, long long *skipped)
+{
+    const RcVolume *V = J->V;
+    const RcEye *E = J->E;
+    const int64_t dx = J->tg[0].dx;
+    const int W = J->W;
+    const float minop = V->minop, maxop = V->maxop_f;
+    float *const row = J->tg[0].img + (size_t)y * W * PS;
+    float c[4];
+    while (n < ne) {
+        const int col = target_col(x, d0, dx, n);
+        const int64_t m64 = next_change(d0, dx, n);
+        const int m = m64 >= ne ? ne : (int)m64;
+        float *const q = col >= 0 && col < W ? row + (size_t)col * PS : NULL;
+        if (q == NULL) {
+            n = m;
+            continue;
+        }
+        while (n < m) {
+            if (q[PS - 1] >= maxop) {
+                (*skipped)++;
+                n = m;
+                break;
+            }
+            if (V->empty != NULL && n >= check) {
+                const int e = empty_until(E, V, b, n, ne, &check);
+                if (e > n) {
+                    n = e;
+                    continue;
+                }
+            }
+            ray_sample(E, V, b, n, c, PS);
+            (*samples)++;
+            if (c[PS - 1] > minop) {
+                over(q, c, PS);
+                (*tcomp)++;
+            }
+            n++;
+        }
+    }
+}
+
 /* Point or segment re-projection (and the plain ray cast: no targets);
  * inlined with a constant nt, so that the plain ray cast carries no
  * stereo code (left-eye segment composition has its own loop below). */
@@ -764,37 +815,12 @@ static FORCE_INLINE void cast_ray_reproject(RcJob *J, int x, int y,
      * pixel stops on its own, jumping over segments whose right pixel is
      * already opaque (or off the image) */
     if (nt == 1 && n < ne) {
-        const RcTarget *T = &J->tg[0];
-        float *row = T->img + (size_t)y * J->W * PS;
-        n++;
-        while (n < ne) {
-            const int col = target_col(x, d0[0], T->dx, n);
-            /* off the row, row + col would already be undefined (fuzz_render
-             * found it, test/corpus/render-raycast-offrow.rnd) */
-            float *px = col >= 0 && col < J->W ? row + (size_t)col * PS
-                                               : NULL;
-            if (px == NULL || px[PS - 1] >= V->maxop) {
-                const int64_t m = next_change(d0[0], T->dx, n);
-                if (px != NULL)
-                    k->skipped++;
-                n = m >= ne ? ne : (int)m;
-                continue;
-            }
-            if (V->empty != NULL && n >= check) {
-                const int m = empty_until(E, V, b, n, ne, &check);
-                if (m > n) {
-                    n = m;
-                    continue;
-                }
-            }
-            ray_sample(E, V, b, n, c, PS);
-            k->samples++;
-            if (c[PS - 1] > V->minop) {
-                over(px, c, PS);
-                k->tcomp[0]++;
-            }
-            n++;
-        }
+        long long samples = 0, tcomp = 0, skipped = 0;
+        feed_behind(J, b, x, y, d0[0], n + 1, ne, check, PS, &samples, &tcomp,
+                    &skipped);
+        k->samples += samples;
+        k->tcomp[0] += tcomp;
+        k->skipped += skipped;
     }
     if (inside) {
         if (J->image != NULL)
@@ -921,42 +947,8 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
     if (lterm) {
         if (inside)
             k->term++;
-        /* behind the termination point: sample by sample into the right
-         * pixel, so that it stops on its own; segments whose pixel is
-         * opaque (or off the image) are jumped over */
-        n++;
-        while (n < ne) {
-            const int col = target_col(x, d0, dx, n);
-            const int64_t m64 = next_change(d0, dx, n);
-            const int m = m64 >= ne ? ne : (int)m64;
-            float *const q = col >= 0 && col < W ? row + (size_t)col * PS
-                                                 : NULL;
-            if (q == NULL) {
-                n = m;
-                continue;
-            }
-            while (n < m) {
-                if (q[PS - 1] >= maxop) {
-                    skipped++;
-                    n = m;
-                    break;
-                }
-                if (V->empty != NULL && n >= check) {
-                    const int e = empty_until(E, V, b, n, ne, &check);
-                    if (e > n) {
-                        n = e;
-                        continue;
-                    }
-                }
-                ray_sample(E, V, b, n, c, PS);
-                samples++;
-                if (c[PS - 1] > minop) {
-                    over(q, c, PS);
-                    tcomp++;
-                }
-                n++;
-            }
-        }
+        feed_behind(J, b, x, y, d0, n + 1, ne, check, PS, &samples, &tcomp,
+                    &skipped);
     }
     k->samples += samples;
     k->tcomp[0] += tcomp;

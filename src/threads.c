@@ -24,10 +24,10 @@
 /* How long a kept thread, or the poster waiting for the parts, polls
  * before it sleeps on its condition variable.  Waking a sleeping thread
  * costs 25 to 50 microseconds on this 2-core VM (a task of 6 us on two
- * threads took 29 to 54 us a call), and a render posts two tasks (the
- * compositing bands, then the warp rows) a few tens of microseconds
- * apart; polling through that gap makes the second post, and the wait for
- * the parts, cost a microsecond.  Every poll takes the pool's mutex, so
+ * threads took 29 to 54 us a call, 14.5 us with polling), and tasks come
+ * a few tens of microseconds apart when a program renders frame after
+ * frame (or a large image posts the warp rows after the compositing
+ * bands); the poster's wait for the parts is as short.  Every poll takes the pool's mutex, so
  * the shared state is only ever read under it (and a thread checker sees
  * no unordered access).  A worker burns at most this long after a task. */
 #define VP_SPIN_US 150
@@ -144,6 +144,38 @@ struct vpPool {
     pid_t pid;                  /* a forked child has none of the threads */
 };
 
+/* The conditions polled for (P->mu held): a worker waits for a task newer
+ * than the one it has seen, the poster for the other parts. */
+static int no_task(const struct vpPool *P, const unsigned long *seen)
+{
+    return !P->quit && P->gen == *seen;
+}
+
+static int parts_left(const struct vpPool *P, const unsigned long *unused)
+{
+    (void)unused;
+    return P->remaining > 0;
+}
+
+/* With P->mu held: while waiting(P, arg) holds, for at most VP_SPIN_US,
+ * lets go of the mutex for a pause and takes it again.  Returns with the
+ * mutex held; the caller then sleeps on its condition if need be. */
+static void poll_while(struct vpPool *P,
+                       int (*waiting)(const struct vpPool *,
+                                      const unsigned long *),
+                       const unsigned long *arg)
+{
+    long long t0;
+    if (!waiting(P, arg))
+        return;
+    t0 = vp_now_us();
+    do {
+        pthread_mutex_unlock(&P->mu);
+        spin_pause();
+        pthread_mutex_lock(&P->mu);
+    } while (waiting(P, arg) && vp_now_us() - t0 < VP_SPIN_US);
+}
+
 static void *pool_worker(void *p)
 {
     vpWorker *w = p;
@@ -151,15 +183,7 @@ static void *pool_worker(void *p)
     unsigned long seen = 0;
     pthread_mutex_lock(&P->mu);
     for (;;) {
-        if (!P->quit && P->gen == seen) {
-            const long long t0 = vp_now_us();
-            do {
-                pthread_mutex_unlock(&P->mu);
-                spin_pause();
-                pthread_mutex_lock(&P->mu);
-            } while (!P->quit && P->gen == seen &&
-                     vp_now_us() - t0 < VP_SPIN_US);
-        }
+        poll_while(P, no_task, &seen);
         while (!P->quit && P->gen == seen)
             pthread_cond_wait(&P->work, &P->mu);
         if (P->quit)
@@ -248,14 +272,7 @@ static int pool_run(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
     pthread_mutex_unlock(&P->mu);
     fn(arg, 0, count);
     pthread_mutex_lock(&P->mu);
-    if (P->remaining > 0) {
-        const long long t0 = vp_now_us();
-        do {
-            pthread_mutex_unlock(&P->mu);
-            spin_pause();
-            pthread_mutex_lock(&P->mu);
-        } while (P->remaining > 0 && vp_now_us() - t0 < VP_SPIN_US);
-    }
+    poll_while(P, parts_left, NULL);
     while (P->remaining > 0)
         pthread_cond_wait(&P->done, &P->mu);
     pthread_mutex_unlock(&P->mu);

@@ -8,6 +8,7 @@
 #ifndef VP_INTERNAL_H
 #define VP_INTERNAL_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "volpack.h"
@@ -225,6 +226,17 @@ void *vp_calloc(vpContext *vpc, size_t bytes, const char *use);
 void *vp_realloc(vpContext *vpc, void *ptr, size_t bytes, const char *use);
 void vp_free(vpContext *vpc, void *ptr);
 long long vp_now_us(void);
+
+/* The smallest float f with (double)f >= m: for every float x, x >= f
+ * exactly when (double)x >= m, so a per-sample opacity test can stay in
+ * float without changing a single decision (composite.c, raycast.c). */
+static inline float vp_float_at_least(double m)
+{
+    float f = (float)m;
+    if ((double)f < m)
+        f = nextafterf(f, INFINITY);
+    return f;
+}
 void vp_status(vpContext *vpc, double fraction);
 
 /* ---- volume.c: the checks VolPack 1.0 runs before work ---- */

@@ -188,6 +188,42 @@ static void test_contexts_at_once(void **state)
     }
 }
 
+/* Runs body(arg) in a forked child, which exits with its result (1:
+ * passed), and asserts in the parent that it passed; a hang ends the
+ * child, and so fails. */
+static void in_child(int (*body)(void *), void *arg)
+{
+    pid_t pid;
+    int status;
+    fflush(NULL);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        alarm(20);
+        _exit(body(arg) ? 0 : 1);
+    }
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+}
+
+/* test_fork's child: every part runs, ten times over, then the context
+ * goes without waiting for the parent's threads */
+static int fork_child(void *arg)
+{
+    vpContext *vpc = arg;
+    int ok = 1;
+    for (int rep = 0; rep < 10; rep++) {
+        Job c;
+        memset(&c, 0, sizeof c);
+        vp_parallel_pool(vpc, 3, part, &c);
+        for (int i = 0; i < 3; i++)
+            ok &= c.runs[i] == 1;
+    }
+    vpDestroyContext(vpc);
+    return ok;
+}
+
 /* A child forked after its parent's context made threads has none of
  * them; its calls must still run every part, and destroying the context
  * there must not wait for threads that do not exist. */
@@ -195,32 +231,12 @@ static void test_fork(void **state)
 {
     vpContext *vpc = vpCreateContext();
     Job j;
-    pid_t pid;
-    int status;
     (void)state;
     assert_non_null(vpc);
     memset(&j, 0, sizeof j);
     vp_parallel_pool(vpc, 3, part, &j);
     check_ran_once(&j, 3);
-    fflush(NULL);
-    pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        int ok = 1;
-        alarm(20);              /* a hang ends the child, and so fails */
-        for (int rep = 0; rep < 10; rep++) {
-            Job c;
-            memset(&c, 0, sizeof c);
-            vp_parallel_pool(vpc, 3, part, &c);
-            for (int i = 0; i < 3; i++)
-                ok &= c.runs[i] == 1;
-        }
-        vpDestroyContext(vpc);
-        _exit(ok ? 0 : 1);
-    }
-    assert_int_equal(waitpid(pid, &status, 0), pid);
-    assert_true(WIFEXITED(status));
-    assert_int_equal(WEXITSTATUS(status), 0);
+    in_child(fork_child, vpc);
     /* the parent's threads are untouched */
     memset(&j, 0, sizeof j);
     vp_parallel_pool(vpc, 3, part, &j);
@@ -481,6 +497,31 @@ static void test_classify_reuses_threads(void **state)
     free(ref);
 }
 
+/* test_classify_fork's child: the same bytes with every thread count */
+typedef struct {
+    CScene *c;
+    const unsigned char *ref;
+    size_t ref_len;
+} ClassifyChild;
+
+static int classify_child(void *arg)
+{
+    const ClassifyChild *k = arg;
+    CScene *c = k->c;
+    int ok = 1;
+    for (int i = 0; i < NCTHREADS; i++) {
+        ok &= vpSeti(c->vpc, VP_NUM_THREADS, cthreads[i]) == VP_OK;
+        ok &= vpClassifyScalars(c->vpc, c->scalars, CX * CY * CZ, 1, 2, 0) ==
+              VP_OK;
+        ok &= zcopy_is(c->vpc, k->ref, k->ref_len);
+        ok &= vpClassifyVolume(c->vpc) == VP_OK;
+        ok &= zcopy_is(c->vpc, k->ref, k->ref_len);
+    }
+    ok &= !c->elsewhere;
+    vpDestroyContext(c->vpc);
+    return ok;
+}
+
 /* A child forked after classification made threads classifies with none
  * of them (its context's pool starts afresh) to the same bytes. */
 static void test_classify_fork(void **state)
@@ -489,8 +530,6 @@ static void test_classify_fork(void **state)
     const int n = CX * CY * CZ;
     unsigned char *ref;
     size_t ref_len = 0;
-    pid_t pid;
-    int status;
     (void)state;
     cscene_init(&c);
     assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
@@ -499,26 +538,10 @@ static void test_classify_fork(void **state)
     assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, 3), VP_OK);
     assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
     assert_true(zcopy_is(c.vpc, ref, ref_len));
-    fflush(NULL);
-    pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        int ok = 1;
-        alarm(20);              /* a hang ends the child, and so fails */
-        for (int i = 0; i < NCTHREADS; i++) {
-            ok &= vpSeti(c.vpc, VP_NUM_THREADS, cthreads[i]) == VP_OK;
-            ok &= vpClassifyScalars(c.vpc, c.scalars, n, 1, 2, 0) == VP_OK;
-            ok &= zcopy_is(c.vpc, ref, ref_len);
-            ok &= vpClassifyVolume(c.vpc) == VP_OK;
-            ok &= zcopy_is(c.vpc, ref, ref_len);
-        }
-        ok &= !c.elsewhere;
-        vpDestroyContext(c.vpc);
-        _exit(ok ? 0 : 1);
+    {
+        ClassifyChild cc = { &c, ref, ref_len };
+        in_child(classify_child, &cc);
     }
-    assert_int_equal(waitpid(pid, &status, 0), pid);
-    assert_true(WIFEXITED(status));
-    assert_int_equal(WEXITSTATUS(status), 0);
     /* the parent's threads are untouched */
     assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, 2), VP_OK);
     assert_int_equal(vpClassifyScalars(c.vpc, c.scalars, n, 1, 2, 0), VP_OK);
