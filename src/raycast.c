@@ -28,9 +28,12 @@
  * disparity is exactly 0 and every method reproduces the left image bit
  * for bit.  Left rays of a scanline run in the order that delivers each
  * right pixel's contributions front to back (the disparity grows with
- * depth, so the order follows its sign).  Segments are composited with
- * their own accumulator, reset at each segment, merged into the right
- * pixel with "over": no division anywhere.  In the middle-eye mode one
+ * depth, so the order follows its sign).  Segments are merged into the
+ * right pixel with "over"; left-eye segment composition reads a segment
+ * off the left ray's accumulator while that ray's translucency is at
+ * least 1/32 (the one division, by a value that cannot approach 0), and
+ * otherwise gives it an accumulator of its own, reset at each segment
+ * (cast_ray_segment).  In the middle-eye mode one
  * target eye necessarily receives its contributions back to front; it is
  * composited "under" (the new run in front), which is exact but cannot
  * skip opaque pixels.
@@ -831,14 +834,66 @@ static FORCE_INLINE void cast_ray_reproject(RcJob *J, int x, int y,
 }
 
 /* Left-eye segment composition (VP_RAYCAST_SEGMENT, one target composited
- * front to back): cast_ray_reproject's arithmetic, in the same order, with
- * the open segment's state in locals (so that the compiler keeps it in
- * registers: the target image is float memory it cannot otherwise tell
- * apart) and the segment bookkeeping done once per segment: per sample
- * there is one compare for the segment's end, the composite into the
- * segment and the test that its merge would make the pixel opaque.
- * Behind the termination point the right pixel is found once per
- * segment, the samples still being composited one by one. */
+ * front to back).  A left sample's right pixel is a step function of its
+ * index, so the ray is cut into stretches of samples that share a right
+ * pixel; a stretch's composited samples are that pixel's segment.
+ *
+ * While the left ray's opacity is below SEG_DIFF_MAX the per-sample loop
+ * is the mono cast's own, with no second accumulator: a segment is read
+ * off the left accumulator when it is merged, C_seg = (C_end - C_start) /
+ * (1 - A_start) and A_seg likewise (the left ray composites exactly the
+ * samples the segment holds).  That divides by the left ray's
+ * translucency at the segment's start, which is at least 1 - SEG_DIFF_MAX
+ * here, never by a t_in that can approach 0 as the paper's eq. 7-8 do;
+ * the difference's rounding is then at most about m eps / (1 -
+ * SEG_DIFF_MAX) of full scale after m samples, under 1e-3 of an 8-bit
+ * level for the longest rays.  The test that a merge would make the right
+ * pixel opaque folds into the left ray's own termination test: the
+ * segment's merge reaches maxop exactly when the left opacity reaches
+ * A_start + (maxop - base) / (1 - base) (1 - A_start).  A ray that goes on
+ * past SEG_DIFF_MAX (VP_MAX_RAY_OPACITY above it) accumulates its
+ * remaining segments sample by sample.  Behind the termination point the
+ * right pixel is found once per stretch, the samples still composited one
+ * by one (feed_behind). */
+#define SEG_DIFF_MAX (1.0f - 1.0f / 32.0f)
+
+/* Merges the segment read off the left accumulator (acc now, acc0 at the
+ * segment's start, when its opacity was below SEG_DIFF_MAX) into px. */
+static FORCE_INLINE void seg_diff_merge(float *px, const float *acc,
+                                        const float *acc0, long long *tcomp,
+                                        const int PS)
+{
+    const float inv0 = 1.0f / (1.0f - acc0[PS - 1]);
+    float s[4];
+    int ch;
+    for (ch = 0; ch < PS; ch++)
+        s[ch] = (acc[ch] - acc0[ch]) * inv0;
+    if (s[PS - 1] > 0.0f) {
+        over(px, s, PS);
+        (*tcomp)++;
+    }
+}
+
+/* The head of cast_ray_segment's two sample loops: sample n of the left
+ * ray composited into acc, or the loop continued over empty space or a
+ * transparent sample.  A macro, not a function: the inlined function
+ * (n, check and the counters through pointers) cost 0.9 M more
+ * instructions per pair on the field (callgrind). */
+#define LEFT_SAMPLE()                                                      \
+    if (V->empty != NULL && n >= check) {                                  \
+        const int m_ = empty_until(E, V, b, n, ne, &check);                \
+        if (m_ > n) {                                                      \
+            n = m_ - 1;                                                    \
+            continue;                                                      \
+        }                                                                  \
+    }                                                                      \
+    ray_sample(E, V, b, n, c, PS);                                         \
+    samples++;                                                             \
+    if (!(c[PS - 1] > minop))                                              \
+        continue;                                                          \
+    over(acc, c, PS);                                                      \
+    lcomp++
+
 static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
                                           const int PS)
 {
@@ -847,17 +902,24 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
     const RcTarget *T = &J->tg[0];
     const int inside = x >= 0 && x < J->W && y >= 0 && y < J->H;
     const float minop = V->minop, maxop = V->maxop_f;
+    /* the left opacity at which the per-sample loop stops without a
+     * segment to merge: termination, or the end of the difference part */
+    const float thr_left = maxop < SEG_DIFF_MAX ? maxop : SEG_DIFF_MAX;
     const int64_t dx = T->dx;
     const int W = J->W;
     float *const row = T->img + (size_t)y * W * PS;
     double b[3];
-    int nb, ne, n, ch, check = INT_MIN, lterm = 0;
+    int nb, ne, n, ch, check = INT_MIN, lterm = 0, slow = 0;
     float acc[4] = { 0.0f, 0.0f, 0.0f, 0.0f }, c[4];
     /* the open segment: its pixel (NULL: none, or it takes nothing), the
-     * pixel's opacity when it opened, the segment's accumulator */
+     * pixel's opacity when it opened; in the difference part the left
+     * accumulator at its start and the left opacity that makes its merge
+     * opaque; in the per-sample part the segment's own accumulator */
     float *px = NULL, base = 0.0f, omb = 1.0f;
+    float acc0[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
+    float thr_seg = INFINITY, thr = -INFINITY;
     float sacc[4] = { 0.0f, 0.0f, 0.0f, 0.0f };
-    int seg_end = INT_MIN;
+    int seg_end = INT_MIN, pending = 1, lim;
     long long lcomp = 0, tcomp = 0, skipped = 0, samples = 0;
     int64_t d0;
 
@@ -887,62 +949,124 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
             ne = hi;
         }
     }
-    for (n = nb; n < ne; n++) {
-        if (V->empty != NULL && n >= check) {
-            const int m = empty_until(E, V, b, n, ne, &check);
-            if (m > n) {
-                n = m - 1;
-                continue;
-            }
+    /* the difference part: lim is the open segment's end, or the ray's
+     * while none is open (the first composited sample then opens one:
+     * thr is below every opacity, and acc0 is still acc before it) */
+    lim = ne;
+    n = nb;
+    while (n < ne) {
+        for (; n < lim; n++) {
+            LEFT_SAMPLE();
+            if (acc[PS - 1] >= thr)
+                break;
         }
-        ray_sample(E, V, b, n, c, PS);
-        samples++;
-        if (!(c[PS - 1] > minop))
+        if (n >= lim) {
+            /* the segment's end (or the ray's) */
+            if (px != NULL)
+                seg_diff_merge(px, acc, acc0, &tcomp, PS);
+            px = NULL;
+            pending = 1;
+            lim = ne;
+            thr = -INFINITY;
+            for (ch = 0; ch < PS; ch++)
+                acc0[ch] = acc[ch];
             continue;
-        over(acc, c, PS);
-        lcomp++;
-        lterm = acc[PS - 1] >= maxop;
-        if (n >= seg_end) {
-            /* the previous segment's merge, the next one's opening */
+        }
+        if (pending) {
+            /* sample n opens the segment of its right pixel */
             const int col = target_col(x, d0, dx, n);
             const int64_t m = next_change(d0, dx, n);
-            if (px != NULL && sacc[PS - 1] > 0.0f) {
-                over(px, sacc, PS);
-                tcomp++;
-            }
-            px = NULL;
+            pending = 0;
+            lim = m >= ne ? ne : (int)m;
             base = 0.0f;
+            thr = thr_left;
+            thr_seg = INFINITY;
             if (col >= 0 && col < W) {
                 float *const q = row + (size_t)col * PS;
                 base = q[PS - 1];
-                if (base >= maxop)
+                if (base >= maxop) {
                     skipped++;
-                else
+                } else {
                     px = q;
+                    thr_seg = acc0[PS - 1] + (maxop - base) / (1.0f - base) *
+                                                 (1.0f - acc0[PS - 1]);
+                    if (thr_seg < thr)
+                        thr = thr_seg;
+                }
             }
-            omb = 1.0f - base;
-            for (ch = 0; ch < PS; ch++)
-                sacc[ch] = 0.0f;
-            seg_end = m >= ne ? ne : (int)m;
         }
-        if (px != NULL) {
-            over(sacc, c, PS);
-            if (base + sacc[PS - 1] * omb >= maxop) {
-                /* this merge makes the pixel opaque: the right ray would
-                 * stop here, so the segment's other samples are dropped */
-                if (sacc[PS - 1] > 0.0f) {
+        /* sample n reached a threshold */
+        if (px != NULL && acc[PS - 1] >= thr_seg) {
+            /* this merge makes the pixel opaque: the right ray would stop
+             * here, so the segment's other samples are dropped */
+            seg_diff_merge(px, acc, acc0, &tcomp, PS);
+            px = NULL;
+            thr = thr_left;
+        }
+        if (acc[PS - 1] >= maxop) {
+            lterm = 1;
+            break;
+        }
+        n++;
+        if (acc[PS - 1] >= SEG_DIFF_MAX) {
+            /* on sample by sample, from the open segment's state */
+            const float inv0 = 1.0f / (1.0f - acc0[PS - 1]);
+            slow = 1;
+            seg_end = pending ? INT_MIN : lim;
+            if (px != NULL)
+                for (ch = 0; ch < PS; ch++)
+                    sacc[ch] = (acc[ch] - acc0[ch]) * inv0;
+            omb = 1.0f - base;
+            break;
+        }
+    }
+    if (!slow) {
+        if (px != NULL)
+            seg_diff_merge(px, acc, acc0, &tcomp, PS);
+        px = NULL;
+    } else {
+        for (; n < ne; n++) {
+            LEFT_SAMPLE();
+            lterm = acc[PS - 1] >= maxop;
+            if (n >= seg_end) {
+                const int col = target_col(x, d0, dx, n);
+                const int64_t m = next_change(d0, dx, n);
+                if (px != NULL && sacc[PS - 1] > 0.0f) {
                     over(px, sacc, PS);
                     tcomp++;
                 }
                 px = NULL;
+                base = 0.0f;
+                if (col >= 0 && col < W) {
+                    float *const q = row + (size_t)col * PS;
+                    base = q[PS - 1];
+                    if (base >= maxop)
+                        skipped++;
+                    else
+                        px = q;
+                }
+                omb = 1.0f - base;
+                for (ch = 0; ch < PS; ch++)
+                    sacc[ch] = 0.0f;
+                seg_end = m >= ne ? ne : (int)m;
             }
+            if (px != NULL) {
+                over(sacc, c, PS);
+                if (base + sacc[PS - 1] * omb >= maxop) {
+                    if (sacc[PS - 1] > 0.0f) {
+                        over(px, sacc, PS);
+                        tcomp++;
+                    }
+                    px = NULL;
+                }
+            }
+            if (lterm)
+                break;
         }
-        if (lterm)
-            break;
-    }
-    if (px != NULL && sacc[PS - 1] > 0.0f) {
-        over(px, sacc, PS);
-        tcomp++;
+        if (px != NULL && sacc[PS - 1] > 0.0f) {
+            over(px, sacc, PS);
+            tcomp++;
+        }
     }
     if (lterm) {
         if (inside)
@@ -960,6 +1084,7 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
                         J->type, J->CH, acc);
     }
 }
+#undef LEFT_SAMPLE
 
 /* First sample after n whose fix_ceil(p0 + m dx) differs from n's. */
 static inline int64_t next_ceil_change(int64_t p0, int64_t dx, int n)

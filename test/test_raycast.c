@@ -683,6 +683,70 @@ static void test_image_edges(void **state)
     small_free(s);
 }
 
+/*
+ * Segment composition at the extremes.  While the left ray's opacity is
+ * below 31/32 a segment is read off the left accumulator (divided by the
+ * translucency at its start, never below 1/32); above it (the termination
+ * threshold VP_MAX_RAY_OPACITY above 31/32) the segment accumulates sample
+ * by sample.  Point re-projection composites every sample into its right
+ * pixel with no segment at all, the same sum in another order, so the
+ * two right eyes agree to rounding: for fully transparent volumes (every
+ * segment empty), opacity-1 voxels (fully opaque entries), a mid opacity,
+ * thresholds on both sides of 31/32 and at it, both disparity directions
+ * and grey and RGB.
+ */
+static void test_segment_extremes(void **state)
+{
+    static const double ops[3] = { 0.0, 0.5, 1.0 };
+    static const double erts[5] = { 0.5, 0.95, 0.96875, 0.99, 1.0 };
+    static unsigned char RP[NS * 3], LS[NS * 3], RS[NS * 3];
+    int rgb, o, e, mirror, worst = 0;
+    (void)state;
+    for (rgb = 0; rgb < 2; rgb++) {
+        small_vol *s = small_create(rgb, 0.5);
+        vpContext *vpc = s->vpc;
+        const size_t n = (size_t)NS * (rgb ? 3 : 1);
+        for (o = 0; o < 3; o++) {
+            small_set_opacity(s, ops[o]);
+            assert_int_equal(vpSetClassifierTable(vpc, 0, 1, s->opac,
+                                                  sizeof(s->opac)), VP_OK);
+            for (e = 0; e < 5; e++)
+                for (mirror = 0; mirror < 2; mirror++) {
+                    int maxerr, pt, sg;
+                    assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY, erts[e]),
+                                     VP_OK);
+                    assert_int_equal(vpCurrentMatrix(vpc, VP_VIEW), VP_OK);
+                    assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
+                    assert_int_equal(vpScale(vpc, mirror ? -1.0 : 1.0, 1.0,
+                                             1.0), VP_OK);
+                    rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_POINT, 6.0,
+                              L, RP, n);
+                    pt = geti(vpc, VP_RAYCAST_RIGHT_COMPOSITES);
+                    rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_SEGMENT, 6.0,
+                              LS, RS, n);
+                    sg = geti(vpc, VP_RAYCAST_RIGHT_COMPOSITES);
+                    assert_memory_equal(L, LS, n);
+                    maxerr = tu_max_abs_error(RP, RS, n);
+                    if (maxerr > worst)
+                        worst = maxerr;
+                    if (o == 0) {
+                        /* nothing to composite: both right eyes black */
+                        size_t i;
+                        assert_int_equal(pt, 0);
+                        assert_int_equal(sg, 0);
+                        for (i = 0; i < n; i++)
+                            assert_int_equal(RS[i] | RP[i], 0);
+                    } else {
+                        assert_true(pt > 0 && sg > 0 && sg < pt);
+                    }
+                    assert_true(maxerr <= 1);
+                }
+        }
+        small_free(s);
+    }
+    print_message("# segment vs point at the extremes: max error %d\n", worst);
+}
+
 /* ---- brainsmall ---- */
 
 #define BW 72
@@ -778,6 +842,7 @@ int main(void)
         cmocka_unit_test(test_quality_small),
         cmocka_unit_test(test_composite_ratio),
         cmocka_unit_test(test_image_edges),
+        cmocka_unit_test(test_segment_extremes),
         cmocka_unit_test(test_brain),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
