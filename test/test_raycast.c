@@ -699,7 +699,7 @@ static void test_segment_extremes(void **state)
 {
     static const double ops[3] = { 0.0, 0.5, 1.0 };
     static const double erts[5] = { 0.5, 0.95, 0.96875, 0.99, 1.0 };
-    static unsigned char RP[NS * 3], LS[NS * 3], RS[NS * 3];
+    static unsigned char LP[NS * 3], RP[NS * 3], LS[NS * 3], RS[NS * 3];
     int rgb, o, e, mirror, worst = 0;
     (void)state;
     for (rgb = 0; rgb < 2; rgb++) {
@@ -720,12 +720,12 @@ static void test_segment_extremes(void **state)
                     assert_int_equal(vpScale(vpc, mirror ? -1.0 : 1.0, 1.0,
                                              1.0), VP_OK);
                     rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_POINT, 6.0,
-                              L, RP, n);
+                              LP, RP, n);
                     pt = geti(vpc, VP_RAYCAST_RIGHT_COMPOSITES);
                     rc_stereo(vpc, VP_STEREO_LEFT_EYE, VP_RAYCAST_SEGMENT, 6.0,
                               LS, RS, n);
                     sg = geti(vpc, VP_RAYCAST_RIGHT_COMPOSITES);
-                    assert_memory_equal(L, LS, n);
+                    assert_memory_equal(LP, LS, n);
                     maxerr = tu_max_abs_error(RP, RS, n);
                     if (maxerr > worst)
                         worst = maxerr;
