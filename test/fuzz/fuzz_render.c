@@ -8,8 +8,9 @@
  * return a valid code and leave the context consistent (checked by the
  * sanitizers, which also see every read or write out of bounds).
  */
-#include <math.h>
+/* first: it defines _GNU_SOURCE (memfd_create) before any system header */
 #include "fuzz_common.h"
+#include <math.h>
 
 #ifndef FUZZ_NAME
 #define FUZZ_NAME LLVMFuzzerTestOneInput
