@@ -680,7 +680,7 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
     do {                                                                   \
         float *sg_ = (srow) + (size_t)(p) * PS;                            \
         float st_ = 1.0f - sg_[KCH];                                       \
-        if (sg_[KCH] == 0.0f)   /* opens: aa_ > minop >= 0 keeps it open */ \
+        if (sg_[KCH] == 0.0f)   /* opens: aa_ > segmin >= 0 keeps it open */ \
             (t)->open[(t)->nopen++] = (t)->rowbase + (uint32_t)(p);        \
         for (c_ = 0; c_ < KCH; c_++)                                       \
             sg_[c_] += cc_[c_] * st_;                                      \
@@ -743,7 +743,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define SAMPLE_AND_COMPOSITE_X(p, CHECKED)                                 \
     do {                                                                   \
         RESAMPLE();                                                        \
-        if (aa_ > minop) {                                                 \
+        if (aa_ > segmin) {                                                \
             if (direct && lnk[p] == 0) {                                   \
                 int full_ = 0;                                             \
                 if (KCH == 1 && NEYES == 1) {                              \
@@ -769,6 +769,13 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
             } else {                                                       \
                 SEG_DELIVER(p, CHECKED);                                   \
             }                                                              \
+        } else if (aa_ > minop && direct && lnk[p] == 0) {                 \
+            /* VP_MIN_VOXEL_OPACITY < 0: the rendered pixel takes a        \
+             * sample of opacity 0 as a mono render does; no segment does, \
+             * as a segment of opacity 0 looks empty and would be listed   \
+             * as opening again at every such sample (fuzz_render found    \
+             * the list overflowing: render-stereo-zero-opacity.rnd) */    \
+            COMPOSITE_DIRECT(p, (void)0);                                  \
         }                                                                  \
     } while (0)
 #define SAMPLE_AND_COMPOSITE(p) SAMPLE_AND_COMPOSITE_X(p, 0)

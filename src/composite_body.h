@@ -183,6 +183,11 @@ static void KNAME(vpKArgs *ka)
 #endif
     const float *opc = ka->opc;
     const float minop = ka->min_opacity;
+#if KSTEREO == 1
+    /* the least opacity a segment takes: above 0, so that an open segment
+     * is never empty (its opacity tells whether it is listed) */
+    const float segmin = minop > 0.0f ? minop : 0.0f;
+#endif
     /* (the stereo kernels test opacity in float; the mono ones keep the
      * double test, with which gcc 12 allocates their loop's registers
      * better: 1.5 % fewer instructions per render, measured) */

@@ -329,6 +329,59 @@ static void test_extremes(void **state)
     assert_int_equal(vpSetd(brain->vpc, VP_MAX_RAY_OPACITY, 0.95), VP_OK);
 }
 
+/*
+ * VP_MIN_VOXEL_OPACITY below 0: voxels of opacity 0 are classified into
+ * the runs and their samples (opacity 0) reach the kernels.  The rendered
+ * pixel takes them as a mono render does (they change nothing); a nearest
+ * segment must not, as a segment of opacity 0 looks empty and would be
+ * listed as opening again at every such sample, overflowing the list
+ * (fuzz_render found it; the old kernel aborts here).  At angle 0 both
+ * eyes equal the mono render; at 2 degrees the left eye does, a second
+ * render equals the first (nothing left behind), and the re-projected
+ * eyes are as close to the separate renders as with the usual threshold.
+ */
+static void test_zero_opacity_samples(void **state)
+{
+    static unsigned char L0[N], R0[N], LS[N], RS[N];
+    const double a = 2.0;
+    int m;
+    double old;
+    (void)state;
+    NEED_BRAIN();
+    assert_int_equal(vpGetd(brain->vpc, VP_MIN_VOXEL_OPACITY, &old), VP_OK);
+    assert_int_equal(vpSetd(brain->vpc, VP_MIN_VOXEL_OPACITY, -1.0), VP_OK);
+    assert_int_equal(vpClassifyVolume(brain->vpc), VP_OK);
+    assert_int_equal(tu_brain_set_model(brain, 30), VP_OK);
+    mono_eye(0.0, M);
+    stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, a);
+    memcpy(LS, L, N);
+    memcpy(RS, R, N);
+    for (m = 1; m < 3; m++) {
+        double pl, pr;
+        stereo(modes[m], VP_REPROJECT_NEAREST, 0.0);
+        if (memcmp(L, M, N) != 0 || memcmp(R, M, N) != 0)
+            fail_msg("mode %d, angle 0: L %zu R %zu px differ from mono",
+                     modes[m], tu_count_diff(L, M, N), tu_count_diff(R, M, N));
+        stereo(modes[m], VP_REPROJECT_NEAREST, a);
+        memcpy(L0, L, N);
+        memcpy(R0, R, N);
+        stereo(modes[m], VP_REPROJECT_NEAREST, a);
+        assert_memory_equal(L, L0, N);
+        assert_memory_equal(R, R0, N);
+        if (modes[m] == VP_STEREO_LEFT_EYE)
+            assert_memory_equal(L, LS, N);
+        pl = tu_psnr(L, LS, N);
+        pr = tu_psnr(R, RS, N);
+        print_message("# VP_MIN_VOXEL_OPACITY -1, mode %d, 2 deg: left %.2f "
+                      "right %.2f dB against separate\n", modes[m], pl, pr);
+        /* measured 36.2 (left-eye), 38.1 / 38.2 (middle): the bar of
+         * the usual threshold at O 1.0 */
+        assert_true(pr >= 35.0 && pl >= 35.0);
+    }
+    assert_int_equal(vpSetd(brain->vpc, VP_MIN_VOXEL_OPACITY, old), VP_OK);
+    assert_int_equal(vpClassifyVolume(brain->vpc), VP_OK);
+}
+
 static void test_bad_input(void **state)
 {
     vpContext *vpc = vpCreateContext();
@@ -365,6 +418,7 @@ static void test_bad_input(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_zero_opacity_samples),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_angle_zero_identical),
         cmocka_unit_test(test_exact_eyes_bit_identical),
