@@ -874,6 +874,26 @@ static FORCE_INLINE void seg_diff_merge(float *px, const float *acc,
     }
 }
 
+/* The pixel of column col of a right-image row that a segment opening
+ * there can feed: NULL if col is off the image or the pixel is opaque
+ * (counted in *skipped); *base is its opacity (0 off the image). */
+static FORCE_INLINE float *seg_pixel(float *row, int col, int W, float maxop,
+                                     float *base, long long *skipped,
+                                     const int PS)
+{
+    float *q;
+    *base = 0.0f;
+    if (col < 0 || col >= W)
+        return NULL;
+    q = row + (size_t)col * PS;
+    *base = q[PS - 1];
+    if (*base >= maxop) {
+        (*skipped)++;
+        return NULL;
+    }
+    return q;
+}
+
 /* The head of cast_ray_segment's two sample loops: sample n of the left
  * ray composited into acc, or the loop continued over empty space or a
  * transparent sample.  A macro, not a function: the inlined function
@@ -978,21 +998,14 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
             const int64_t m = next_change(d0, dx, n);
             pending = 0;
             lim = m >= ne ? ne : (int)m;
-            base = 0.0f;
             thr = thr_left;
             thr_seg = INFINITY;
-            if (col >= 0 && col < W) {
-                float *const q = row + (size_t)col * PS;
-                base = q[PS - 1];
-                if (base >= maxop) {
-                    skipped++;
-                } else {
-                    px = q;
-                    thr_seg = acc0[PS - 1] + (maxop - base) / (1.0f - base) *
-                                                 (1.0f - acc0[PS - 1]);
-                    if (thr_seg < thr)
-                        thr = thr_seg;
-                }
+            px = seg_pixel(row, col, W, maxop, &base, &skipped, PS);
+            if (px != NULL) {
+                thr_seg = acc0[PS - 1] + (maxop - base) / (1.0f - base) *
+                                             (1.0f - acc0[PS - 1]);
+                if (thr_seg < thr)
+                    thr = thr_seg;
             }
         }
         /* sample n reached a threshold */
@@ -1023,7 +1036,6 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
     if (!slow) {
         if (px != NULL)
             seg_diff_merge(px, acc, acc0, &tcomp, PS);
-        px = NULL;
     } else {
         for (; n < ne; n++) {
             LEFT_SAMPLE();
@@ -1035,16 +1047,7 @@ static FORCE_INLINE void cast_ray_segment(RcJob *J, int x, int y, RcCount *k,
                     over(px, sacc, PS);
                     tcomp++;
                 }
-                px = NULL;
-                base = 0.0f;
-                if (col >= 0 && col < W) {
-                    float *const q = row + (size_t)col * PS;
-                    base = q[PS - 1];
-                    if (base >= maxop)
-                        skipped++;
-                    else
-                        px = q;
-                }
+                px = seg_pixel(row, col, W, maxop, &base, &skipped, PS);
                 omb = 1.0f - base;
                 for (ch = 0; ch < PS; ch++)
                     sacc[ch] = 0.0f;
@@ -1231,6 +1234,14 @@ static FORCE_INLINE void lin_span(const RcJob *J, int y, int x, int m, int s1,
     }
 }
 
+/* Clears samples lo .. hi-1 (PS floats each) of a ray array; none if
+ * hi <= lo. */
+static inline void zero_samples(float *a, int lo, int hi, const int PS)
+{
+    if (lo < hi)
+        memset(a + (size_t)lo * PS, 0, (size_t)(hi - lo) * PS * sizeof(float));
+}
+
 /* Linearly-interpolated re-projection of one scanline (section 4).  Rays
  * run in the scan order (right to left when the disparity grows with
  * depth), and prev, the 1-D array of the paper, keeps the previous ray's
@@ -1304,20 +1315,11 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
             k->rays++;
         /* what cur still holds from two rays ago, outside [nb, ne) (inside,
          * every sample is written below) */
-        if (cdlo < cdhi) {
-            const int a = cdhi < nb ? cdhi : nb;
-            const int z = cdlo > ne ? cdlo : ne;
-            if (nb >= ne) {
-                memset(cur + (size_t)cdlo * PS, 0,
-                       (size_t)(cdhi - cdlo) * PS * sizeof(float));
-            } else {
-                if (cdlo < a)
-                    memset(cur + (size_t)cdlo * PS, 0,
-                           (size_t)(a - cdlo) * PS * sizeof(float));
-                if (z < cdhi)
-                    memset(cur + (size_t)z * PS, 0,
-                           (size_t)(cdhi - z) * PS * sizeof(float));
-            }
+        if (nb >= ne) {
+            zero_samples(cur, cdlo, cdhi, PS);
+        } else {
+            zero_samples(cur, cdlo, cdhi < nb ? cdhi : nb, PS);
+            zero_samples(cur, cdlo > ne ? cdlo : ne, cdhi, PS);
         }
         cdlo = nb;
         cdhi = nb < ne ? ne : nb;
@@ -1579,12 +1581,8 @@ static FORCE_INLINE void cast_row_linear(RcJob *J, int y, float *prev,
             pd0[e] = d0[e];
     }
     /* both arrays 0 again for the next row */
-    if (cdlo < cdhi)
-        memset(cur + (size_t)cdlo * PS, 0,
-               (size_t)(cdhi - cdlo) * PS * sizeof(float));
-    if (pdlo < pdhi)
-        memset(prev + (size_t)pdlo * PS, 0,
-               (size_t)(pdhi - pdlo) * PS * sizeof(float));
+    zero_samples(cur, cdlo, cdhi, PS);
+    zero_samples(prev, pdlo, pdhi, PS);
 }
 
 /* One row of a job with a constant sample size PS. */

@@ -443,6 +443,18 @@ static int zcopy_is(const vpContext *vpc, const unsigned char *ref,
 static const int cthreads[] = { 2, 3, 3, 1, 2, 3, 1, 1, 2, 3, 2 };
 #define NCTHREADS ((int)(sizeof cthreads / sizeof cthreads[0]))
 
+/* The scene classified on one thread (no worker ever made) and its Z
+ * copy as bytes: the reference the threaded classifications must equal. */
+static unsigned char *cscene_reference(CScene *c, size_t *len)
+{
+    unsigned char *ref;
+    cscene_init(c);
+    assert_int_equal(vpClassifyVolume(c->vpc), VP_OK);
+    ref = zcopy_bytes(c->vpc, len);
+    assert_non_null(ref);
+    return ref;
+}
+
 static void test_classify_reuses_threads(void **state)
 {
     static CScene c;
@@ -452,11 +464,8 @@ static void test_classify_reuses_threads(void **state)
     size_t ref_len = 0;
     int most = 0;
     (void)state;
-    cscene_init(&c);
     /* the references: one thread, no worker ever made */
-    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
-    ref = zcopy_bytes(c.vpc, &ref_len);
-    assert_non_null(ref);
+    ref = cscene_reference(&c, &ref_len);
     /* a volume worth the test: some voxels kept, some dropped */
     assert_true(c.vpc->cv->axis[VP_Z_AXIS]->num_voxels > (size_t)n / 20);
     assert_true(c.vpc->cv->axis[VP_Z_AXIS]->num_voxels < (size_t)n / 2);
@@ -531,10 +540,7 @@ static void test_classify_fork(void **state)
     unsigned char *ref;
     size_t ref_len = 0;
     (void)state;
-    cscene_init(&c);
-    assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
-    ref = zcopy_bytes(c.vpc, &ref_len);
-    assert_non_null(ref);
+    ref = cscene_reference(&c, &ref_len);
     assert_int_equal(vpSeti(c.vpc, VP_NUM_THREADS, 3), VP_OK);
     assert_int_equal(vpClassifyVolume(c.vpc), VP_OK);
     assert_true(zcopy_is(c.vpc, ref, ref_len));
