@@ -106,6 +106,24 @@
 #define LOAD_T(rec, a, c) LOADX(rec, a, c, opc, sdc, sft[p])
 #define LOAD_B(rec, a, c) LOADX(rec, a, c, opc, sdc, sfb[p])
 
+/* SKIP_FROM_CK: a scanline's cursor moved to checkpoint c_ (of the
+ * scanline's ck, NULL for a missing scanline or an RLE without them) and
+ * then on by m_ voxels; without a checkpoint, by the s - 1 voxels of the
+ * skip from where it is. */
+#undef SKIP_FROM_CK
+#define SKIP_FROM_CK(ck_, r0_, d0_, r_, d_, l_, z_, m_, s)                 \
+    do {                                                                   \
+        if ((ck_) != NULL) {                                               \
+            const vpCheckpoint *e_ = (ck_) + (c_ - 1);                     \
+            (r_) = (r0_) + e_->run;                                        \
+            (d_) = (d0_) + (size_t)e_->data * bpv;                         \
+            (l_) = e_->left;                                               \
+            (z_) = e_->nz;                                                 \
+            (r_) = vp_skip_runs((r_), &(d_), &(l_), &(z_), (m_), bpv);     \
+        } else                                                             \
+            (r_) = vp_skip_runs((r_), &(d_), &(l_), &(z_), (s) - 1, bpv);  \
+    } while (0)
+
 /* CHUNK_(TZ, BZ): the samples of a chunk (a stretch where neither
  * scanline's run changes), for constant nonzero-ness of the top (TZ) and
  * bottom (BZ) voxels.  The caller picks one of three copies per chunk, so
@@ -124,9 +142,18 @@ for (q = 0; q < n; q++) {                                                  \
         /* voxels p .. p+s-2 are not needed */                             \
         {                                                                  \
             /* we are inside a chunk: consume q first */                   \
+            const int x_ = p + s - 1;   /* the voxel to go on from */      \
+            const int c_ = x_ >> VP_CK_SHIFT;                              \
             tl -= q; bl -= q;                                              \
-            tr = vp_skip_runs(tr, &td, &tl, &tnz, s - 1, bpv);             \
-            br = vp_skip_runs(br, &bd, &bl, &bnz, s - 1, bpv);             \
+            if (c_ << VP_CK_SHIFT > p) {                                   \
+                /* from the checkpoint at or before voxel x_ */            \
+                const int m_ = x_ - (c_ << VP_CK_SHIFT);                   \
+                SKIP_FROM_CK(tck, tr0, td0, tr, td, tl, tnz, m_, s);       \
+                SKIP_FROM_CK(bck, br0, bd0, br, bd, bl, bnz, m_, s);       \
+            } else {                                                       \
+                tr = vp_skip_runs(tr, &td, &tl, &tnz, s - 1, bpv);         \
+                br = vp_skip_runs(br, &bd, &bl, &bnz, s - 1, bpv);         \
+            }                                                              \
             p += s - 1;                                                    \
             while (tl == 0) { tnz ^= 1; tl = *tr++; }                      \
             while (bl == 0) { bnz ^= 1; bl = *br++; }                      \
@@ -281,18 +308,26 @@ static void KNAME(vpKArgs *ka)
             (void)srow0;
             (void)sgoff;
 #endif
+            /* the scanlines' starts and checkpoints, for skips */
+            const unsigned char *tr0 = NULL, *td0 = NULL;
+            const unsigned char *br0 = NULL, *bd0 = NULL;
+            const vpCheckpoint *tck = NULL, *bck = NULL;
             for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0.0f;
             if (j > 0) {
                 size_t s = (size_t)k * jcount + (j - 1);
-                tr = rle->runs + rle->scan_run[s];
-                td = rle->data + rle->scan_data[s] * bpv;
+                tr = tr0 = rle->runs + rle->scan_run[s];
+                td = td0 = rle->data + rle->scan_data[s] * bpv;
                 tl = *tr++;
+                if (rle->ck != NULL)
+                    tck = rle->ck + s * rle->ck_per_scan;
             }
             if (j < jcount) {
                 size_t s = (size_t)k * jcount + j;
-                br = rle->runs + rle->scan_run[s];
-                bd = rle->data + rle->scan_data[s] * bpv;
+                br = br0 = rle->runs + rle->scan_run[s];
+                bd = bd0 = rle->data + rle->scan_data[s] * bpv;
                 bl = *br++;
+                if (rle->ck != NULL)
+                    bck = rle->ck + s * rle->ck_per_scan;
             }
 
             while (p < icount) {
@@ -331,6 +366,7 @@ static void KNAME(vpKArgs *ka)
             }
             (void)prt; (void)prb; (void)crt; (void)crb;
             (void)lnk_end;
+            (void)tr0; (void)td0; (void)br0; (void)bd0;
         }
     }
     ka->composites += ncomp;

@@ -109,9 +109,14 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
         const int last = vpc->dc_table_len - 1;
         const float *tab = vpc->dc_table;
         for (Q = 0; Q < ib->height; Q++) {
-            float *px = ib->pix + (size_t)Q * ib->width * PS;
+            float *const r = ib->pix + (size_t)Q * ib->width * PS;
             const double x0 = (base + v->depth_dj * Q) * invq;
-            for (P = 0; P < ib->width; P++, px += PS) {
+            float *px;
+            int hi;
+            /* the word-wise scan passes the empty ends of the row at a
+             * fraction of the per-pixel test's cost */
+            vp_row_extent(r, ib->width, PS, &P, &hi);
+            for (px = r + (size_t)P * PS; P <= hi; P++, px += PS) {
                 double x;
                 if (px[CH] <= 0.0f)
                     continue;
@@ -145,7 +150,7 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
                              const unsigned char *image, const vpRLE **rle)
 {
     vpResult r;
-    const vpRLE *copy;
+    vpRLE *copy;
 
     if ((r = vp_check_voxel_fields(vpc)) != VP_OK)
         return r;
@@ -157,6 +162,7 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
     copy = vp_rle_axis(vpc, v->axis, &r);
     if (copy == NULL)
         return vp_error(vpc, r);
+    vp_rle_checkpoints(vpc, copy);      /* before any thread reads them */
     if (image == NULL || vpc->image_width <= 0 || vpc->image_height <= 0)
         return vp_error(vpc, VPERROR_BAD_IMAGE);
     if ((r = vp_check_image(vpc)) != VP_OK)

@@ -76,7 +76,61 @@ void vp_rle_free(vpContext *vpc, vpRLE *rle)
     }
     vp_free(vpc, rle->scan_run);
     vp_free(vpc, rle->scan_data);
+    vp_free(vpc, rle->ck);
     vp_free(vpc, rle);
+}
+
+void vp_rle_checkpoints(vpContext *vpc, vpRLE *rle)
+{
+    const size_t scans = (size_t)rle->jlen * (size_t)rle->klen;
+    size_t per, s, c;
+    vpCheckpoint *ck;
+
+    if (rle->ck != NULL || rle->ck_tried)
+        return;
+    rle->ck_tried = 1;
+    if (rle->ilen <= 1 || rle->ilen > 65535 || scans == 0)
+        return;
+    per = (size_t)(rle->ilen - 1) >> VP_CK_SHIFT;
+    if (per == 0 || scans > SIZE_MAX / sizeof(*ck) / per)
+        return;
+    ck = vp_alloc(vpc, scans * per * sizeof(*ck), "RLE skip checkpoints");
+    if (ck == NULL)
+        return;
+    for (s = 0; s < scans; s++) {
+        const unsigned char *r0 = rle->runs + rle->scan_run[s];
+        const unsigned char *r = r0, *end = rle->runs + rle->scan_run[s + 1];
+        size_t pos = 0, d = 0;      /* voxels and records before run r */
+        unsigned nz = 0;
+        if (rle->scan_run[s + 1] < rle->scan_run[s] ||
+            rle->scan_run[s + 1] - rle->scan_run[s] > 65535)
+            goto bad;
+        for (c = 1; c <= per; c++) {
+            const size_t x = c << VP_CK_SHIFT;
+            vpCheckpoint *e = ck + s * per + (c - 1);
+            for (;;) {
+                if (r >= end)
+                    goto bad;       /* the runs do not cover ilen */
+                if (pos + *r > x)
+                    break;
+                pos += *r;
+                if (nz)
+                    d += *r;
+                nz ^= 1;
+                r++;
+            }
+            /* voxel x is in run r, which starts at voxel pos */
+            e->run = (uint16_t)(r + 1 - r0);
+            e->data = (uint16_t)(d + (nz ? x - pos : 0));
+            e->left = (uint16_t)(pos + *r - x);
+            e->nz = (uint16_t)nz;
+        }
+    }
+    rle->ck = ck;
+    rle->ck_per_scan = per;
+    return;
+bad:
+    vp_free(vpc, ck);
 }
 
 

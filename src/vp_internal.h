@@ -33,6 +33,15 @@ typedef void (*vpLogAllocFunc)(void *ptr, int size, char *use, int line,
 typedef void (*vpLogFreeFunc)(void *ptr, void *client);
 typedef void (*vpStatusFunc)(double fraction, void *client);
 
+/* A run cursor's state at one voxel of a scanline (see vpRLE's ck): the
+ * run byte after the current run and the records before the voxel, both
+ * counted from the scanline's start, the voxels left in the current run
+ * (from this one on, at least 1) and whether that run is non-transparent. */
+typedef struct {
+    uint16_t run, data, left, nz;
+} vpCheckpoint;
+#define VP_CK_SHIFT 4               /* a checkpoint every 16 voxels */
+
 /*
  * One run-length copy of the classified volume, in the permuted (i,j,k)
  * order of its principal axis (X copy: i=y j=z k=x; Y: i=z j=x k=y;
@@ -54,6 +63,17 @@ typedef struct {
     size_t *scan_run;
     size_t *scan_data;
     int mapped;                 /* runs/data point into a mapped file */
+    /* The shear-warp kernels skip the voxels behind opaque pixels; walking
+     * the runs one by one there cost 100 K run steps and a fifth of the
+     * kernel's mispredicted branches per brainsmall render (callgrind).
+     * ck holds the cursor at voxels 16, 32, .. of every scanline
+     * (ck_per_scan of them, scanline s's from ck + s * ck_per_scan), so
+     * that a skip walks at most 15 voxels' runs.  Made by a render's
+     * first use of the copy (vp_rle_checkpoints); NULL when not made, and
+     * the kernels walk. */
+    vpCheckpoint *ck;
+    size_t ck_per_scan;
+    int ck_tried;
 } vpRLE;
 
 /* The classified volume: up to three copies; copies are built lazily. */
@@ -263,6 +283,10 @@ vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
+/* Makes rle->ck if it can (once: out of memory, runs that do not cover
+ * their scanline or scanlines too long for its 16-bit fields leave it
+ * NULL). */
+void vp_rle_checkpoints(vpContext *vpc, vpRLE *rle);
 
 /* ---- brute.c ---- */
 /* Shade of one raw voxel (lookup or callback), 0..255, not premultiplied;
@@ -421,6 +445,9 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
 /* Warp ib through v->warp into image (layout of vpSetImage). */
 void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image);
+/* The pixels of intermediate row r that can hold anything: [*lo, *hi]
+ * (*lo = W for an empty row), found by a word-wise scan. */
+void vp_row_extent(const float *r, int W, int PS, int *lo, int *hi);
 /* The same warp computed pixel by pixel without shortcuts: the definition
  * vp_warp must match byte for byte (kept for the tests). */
 void vp_warp_reference(const vpContext *vpc, const vpView *v,

@@ -732,6 +732,21 @@ static size_t end_nonzero(const float *p, size_t n)
     return k;
 }
 
+/* The pixels of intermediate row r (width W, PS floats a pixel) that can
+ * hold anything: [*lo, *hi], or *lo = W, *hi = -2 for an empty row. */
+void vp_row_extent(const float *r, int W, int PS, int *lo, int *hi)
+{
+    const size_t n = (size_t)W * PS;
+    const size_t a = first_nonzero(r, n);
+    if (a == n) {
+        *lo = W;
+        *hi = -2;
+        return;
+    }
+    *lo = (int)(a / PS);
+    *hi = (int)((end_nonzero(r, n) - 1) / PS);
+}
+
 /* Fills j's live region from a scan of the intermediate image; *buf is
  * the allocation to free (NULL if it failed: then the box is the whole
  * image, correct but slower). */
@@ -762,15 +777,9 @@ static void find_live(warp_job *j, int **buf)
     lft = hi + H;
     rgt = lft + H + 1;
     for (v = 0; v < H; v++) {
-        const float *r = j->pix + (size_t)v * n;
-        const size_t a = first_nonzero(r, n);
-        if (a == n) {
-            lo[v] = W;      /* empty: no column qualifies */
-            hi[v] = -2;
-            continue;
-        }
-        lo[v] = (int)(a / PS);
-        hi[v] = (int)((end_nonzero(r, n) - 1) / PS);
+        vp_row_extent(j->pix + (size_t)v * n, W, PS, &lo[v], &hi[v]);
+        if (lo[v] == W)
+            continue;       /* empty: no column qualifies */
         if (vmin < 0)
             vmin = v;
         vmax = v;

@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include "vp_internal.h"
+#include "testutil.h"
 
 typedef struct {
     uint16_t normal;
@@ -563,6 +564,159 @@ static void test_bad_strides(void **state)
     vpDestroyContext(s.vpc);
 }
 
+/* Each skip checkpoint holds the cursor that a walk over the scanline's
+ * runs from its start has at that voxel. */
+static void check_checkpoints(const vpRLE *r)
+{
+    size_t s, c;
+    assert_non_null(r->ck);
+    assert_int_equal(r->ck_per_scan, (size_t)(r->ilen - 1) >> VP_CK_SHIFT);
+    for (s = 0; s < (size_t)r->jlen * r->klen; s++) {
+        const unsigned char *run = r->runs + r->scan_run[s], *r0 = run;
+        size_t pos = 0, d = 0;
+        int nz = 0;
+        for (c = 1; c <= r->ck_per_scan; c++) {
+            const size_t x = c << VP_CK_SHIFT;
+            const vpCheckpoint *e = r->ck + s * r->ck_per_scan + c - 1;
+            while (pos + *run <= x) {
+                pos += *run;
+                d += nz ? *run : 0;
+                nz ^= 1;
+                run++;
+            }
+            assert_int_equal(e->run, run + 1 - r0);
+            assert_int_equal(e->left, pos + *run - x);
+            assert_int_equal(e->nz, nz);
+            assert_int_equal(e->data, d + (nz ? x - pos : 0));
+        }
+    }
+}
+
+/* Drops every copy's checkpoints for good: the kernels walk the runs. */
+static void no_checkpoints(vpContext *vpc)
+{
+    int a;
+    for (a = 0; a < 3; a++) {
+        vpRLE *r = vpc->cv->axis[a];
+        if (r == NULL)
+            continue;
+        vp_free(vpc, r->ck);
+        r->ck = NULL;
+        r->ck_tried = 1;
+    }
+}
+
+/* A skip over opaque pixels that starts from a checkpoint lands where a
+ * walk over every run does: images, counters and stereo pairs are the
+ * same bytes with and without them (brainsmall, where skips cross up to
+ * seven checkpoints of 128-voxel scanlines), for mono and stereo renders,
+ * both ray-termination thresholds, three yaws and two threads. */
+static void test_skip_checkpoints(void **state)
+{
+    enum { N = TU_IMAGE_SIZE * TU_IMAGE_SIZE };
+    static unsigned char ref[2][3][6][N], img[N], l[N], r[N];
+    static long long comps[2][3][6];
+    const double yaws[3] = { 30, 130, 300 };
+    const int modes[3][2] = {
+        { VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST },
+        { VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST },
+        { VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR },
+    };
+    tu_brain *b = NULL;
+    int pass, e, y, m, checked = 0;
+    (void)state;
+    if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
+        tu_brain_free(b);
+        print_message("# brainsmall.den not found: skipping\n");
+        skip();
+    }
+    assert_int_equal(vpSetd(b->vpc, VP_STEREO_ANGLE, 2.0), VP_OK);
+    for (pass = 0; pass < 2; pass++) {
+        if (pass == 1)
+            no_checkpoints(b->vpc);
+        for (e = 0; e < 2; e++) {
+            assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY,
+                                    e ? 1.0 : 0.95), VP_OK);
+            for (y = 0; y < 3; y++) {
+                int a, t;
+                assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
+                for (t = 1; t <= 2; t++) {
+                    assert_int_equal(vpSeti(b->vpc, VP_NUM_THREADS, t), VP_OK);
+                    assert_int_equal(tu_brain_render(b), VP_OK);
+                    if (t == 1) {
+                        memcpy(ref[pass][y][e * 3], b->image, N);
+                        assert_int_equal(vpGeti(b->vpc,
+                                                VP_STEREO_LEFT_COMPOSITES,
+                                                &a), VP_OK);
+                        comps[pass][y][e * 3] = a;
+                    } else
+                        assert_memory_equal(ref[pass][y][e * 3], b->image, N);
+                }
+                assert_int_equal(vpSeti(b->vpc, VP_NUM_THREADS, 1), VP_OK);
+                for (m = 0; m < 3; m++) {
+                    assert_int_equal(vpSeti(b->vpc, VP_STEREO_MODE,
+                                            modes[m][0]), VP_OK);
+                    assert_int_equal(vpSeti(b->vpc, VP_STEREO_REPROJECTION,
+                                            modes[m][1]), VP_OK);
+                    assert_int_equal(vpRenderStereo(b->vpc, l, r), VP_OK);
+                    if (m < 2) {
+                        /* left or middle eye and the right one */
+                        memcpy(ref[pass][y][e * 3 + 1 + m], r, N);
+                        assert_int_equal(vpGeti(b->vpc,
+                                                VP_STEREO_RIGHT_COMPOSITES,
+                                                &a), VP_OK);
+                        comps[pass][y][e * 3 + 1 + m] = a;
+                    } else
+                        memcpy(img, l, N);
+                }
+            }
+        }
+        if (pass == 0) {
+            int a;
+            for (a = 0; a < 3; a++)
+                if (b->vpc->cv->axis[a] != NULL) {
+                    check_checkpoints(b->vpc->cv->axis[a]);
+                    checked++;
+                }
+            assert_true(checked > 0);
+        }
+    }
+    for (y = 0; y < 3; y++)
+        for (m = 0; m < 6; m++) {
+            assert_memory_equal(ref[0][y][m], ref[1][y][m], N);
+            assert_true(comps[0][y][m] == comps[1][y][m]);
+        }
+    tu_brain_free(b);
+}
+
+/* Runs that do not cover their scanline leave an RLE without checkpoints
+ * (the kernels then walk), rather than checkpoints past the runs. */
+static void test_checkpoints_bad_runs(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    vpRLE *r = vp_rle_create(vpc, 40, 1, 1);
+    static unsigned char runs[4] = { 10, 5, 3, 2 };  /* 20 of 40 voxels */
+    (void)state;
+    assert_non_null(r);
+    r->runs = runs;
+    r->mapped = 1;                  /* not ours to free */
+    r->scan_run[0] = 0;
+    r->scan_run[1] = 4;
+    r->scan_data[0] = 0;
+    r->scan_data[1] = 7;
+    vp_rle_checkpoints(vpc, r);
+    assert_null(r->ck);
+    runs[3] = 22;                   /* now 40: checkpoints at 16 and 32 */
+    r->ck_tried = 0;
+    vp_rle_checkpoints(vpc, r);
+    check_checkpoints(r);
+    assert_int_equal(r->ck[0].nz, 0);       /* voxel 16 in the 3-run */
+    assert_int_equal(r->ck[1].nz, 1);       /* voxel 32 in the 22-run */
+    assert_int_equal(r->ck[1].data, 5 + 14);
+    vp_rle_free(vpc, r);
+    vpDestroyContext(vpc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -576,6 +730,8 @@ int main(void)
         cmocka_unit_test(test_timers_and_errors),
         cmocka_unit_test(test_callback_shader),
         cmocka_unit_test(test_bad_strides),
+        cmocka_unit_test(test_skip_checkpoints),
+        cmocka_unit_test(test_checkpoints_bad_runs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
