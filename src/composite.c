@@ -11,49 +11,40 @@
 #include <xmmintrin.h>
 #endif
 
-/* Advances a run cursor by m voxel positions: whole runs at a time, the
- * data pointer by the non-transparent voxels passed.  Returns the new run
- * pointer; *left may end at 0 (the caller normalizes).  Runs alternate,
- * so the loop takes them in (nonzero, zero) pairs and never tests which
- * kind it is in, instead of toggling a flag per run (skips over opaque
- * pixels are most of what early termination costs). */
-static inline const unsigned char *vp_skip_runs(const unsigned char *r,
-                                                const unsigned char **data,
-                                                int *left, int *nz, int m,
-                                                int bpv)
+/* The first voxel from p on where the top scanline's mask bit is not
+ * tnz or the bottom one's not bnz (nw * 64 if none): the end of a chunk,
+ * found a word at a time where a walk over the runs would end a chunk at
+ * every run end of either scanline and branch on which one ended. */
+static inline int vp_mask_change(const uint64_t *tm, const uint64_t *bm,
+                                 size_t nw, int p, unsigned tnz, unsigned bnz)
 {
-    int l = *left, z = *nz;
-    size_t nvox = 0;
-    if (m > l) {
-        m -= l;
-        if (z) {
-            nvox += (size_t)l;
-            goto zero_run;
-        }
-        for (;;) {
-            l = *r++;               /* a nonzero run */
-            if (m <= l) {
-                z = 1;
-                break;
-            }
-            m -= l;
-            nvox += (size_t)l;
-zero_run:
-            l = *r++;               /* a zero run */
-            if (m <= l) {
-                z = 0;
-                break;
-            }
-            m -= l;
-        }
+    const uint64_t ft = 0 - (uint64_t)tnz, fb = 0 - (uint64_t)bnz;
+    size_t w = (size_t)p >> 6;
+    uint64_t x = ((tm[w] ^ ft) | (bm[w] ^ fb)) & (~UINT64_C(0) << (p & 63));
+    while (x == 0) {
+        if (++w >= nw)
+            return (int)(nw * 64);
+        x = (tm[w] ^ ft) | (bm[w] ^ fb);
     }
-    if (z)
-        nvox += (size_t)m;
-    *left = l - m;
-    *nz = z;
-    if (nvox != 0)      /* a missing scanline's pointer is NULL: no + 0 */
-        *data += nvox * (size_t)bpv;
-    return r;
+#if defined(__GNUC__)
+    return (int)(w * 64) + __builtin_ctzll(x);
+#else
+    {
+        int b = 0;
+        while (!((x >> b) & 1))
+            b++;
+        return (int)(w * 64) + b;
+    }
+#endif
+}
+
+static inline unsigned vp_popcount64(uint64_t x)
+{
+    x = x - ((x >> 1) & UINT64_C(0x5555555555555555));
+    x = (x & UINT64_C(0x3333333333333333)) +
+        ((x >> 2) & UINT64_C(0x3333333333333333));
+    x = (x + (x >> 4)) & UINT64_C(0x0f0f0f0f0f0f0f0f);
+    return (unsigned)((x * UINT64_C(0x0101010101010101)) >> 56);
 }
 
 /* ---- the mono kernels: one directly composited image ---- */
@@ -302,6 +293,8 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
     int i;
     if (kernel == comp_g1 && rec4(vpc))
         kernel = comp_g1_r4;
+    if ((r = vp_rle_masks(vpc, (vpRLE *)rle)) != VP_OK)
+        return vp_error(vpc, r);
     if ((r = vp_shadow_begin(vpc, v, &sh)) != VP_OK) {
         vp_shadow_end(vpc, &sh);
         return r;
@@ -1016,7 +1009,11 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     vpStereoTargets *st = ka->st;
     const double Lr = sqrt(1.0 + ka->v->shear_i * ka->v->shear_i +
                            ka->v->shear_j * ka->v->shear_j);
+    vpResult r;
     int e;
+
+    if ((r = vp_rle_masks(vpc, (vpRLE *)ka->rle)) != VP_OK)
+        return vp_error(vpc, r);
 
     st->channels = vpc->color_channels;
     st->width = ka->ib->width;

@@ -106,22 +106,28 @@
 #define LOAD_T(rec, a, c) LOADX(rec, a, c, opc, sdc, sft[p])
 #define LOAD_B(rec, a, c) LOADX(rec, a, c, opc, sdc, sfb[p])
 
-/* SKIP_FROM_CK: a scanline's cursor moved to checkpoint c_ (of the
- * scanline's ck, NULL for a missing scanline or an RLE without them) and
- * then on by m_ voxels; without a checkpoint, by the s - 1 voxels of the
- * skip from where it is. */
-#undef SKIP_FROM_CK
-#define SKIP_FROM_CK(ck_, r0_, d0_, r_, d_, l_, z_, m_, s)                 \
+/* RELOAD_PREV(m, base, d0, d, pr, pa, pc, LOAD): after a skip over
+ * opaque pixels to pixel p + 1, voxel p of one scanline (the new previous
+ * voxel; zero if transparent) and its cursor d at the first record after
+ * it, from the records before the mask word and the bits below p in it. */
+#undef RELOAD_PREV
+#define RELOAD_PREV(m, base, d0, d, pr, pa, pc, LOAD)                      \
     do {                                                                   \
-        if ((ck_) != NULL) {                                               \
-            const vpCheckpoint *e_ = (ck_) + (c_ - 1);                     \
-            (r_) = (r0_) + e_->run;                                        \
-            (d_) = (d0_) + (size_t)e_->data * bpv;                         \
-            (l_) = e_->left;                                               \
-            (z_) = e_->nz;                                                 \
-            (r_) = vp_skip_runs((r_), &(d_), &(l_), &(z_), (m_), bpv);     \
-        } else                                                             \
-            (r_) = vp_skip_runs((r_), &(d_), &(l_), &(z_), (s) - 1, bpv);  \
+        const uint64_t w_ = (m)[p >> 6];                                   \
+        const unsigned o_ = (unsigned)p & 63u;                             \
+        const unsigned char *r_ = (d0) +                                   \
+            (size_t)((base)[p >> 6] +                                      \
+                     vp_popcount64(w_ & ((UINT64_C(1) << o_) - 1))) * bpv; \
+        if ((w_ >> o_) & 1u) {                                             \
+            LOAD(r_, pa, pc);                                              \
+            (pr) = r_;                                                     \
+            (d) = r_ + bpv;                                                \
+        } else {                                                           \
+            (pa) = 0.0f;                                                   \
+            for (ch = 0; ch < KCH; ch++) (pc)[ch] = 0.0f;                  \
+            (pr) = NULL;                                                   \
+            (d) = r_;                                                      \
+        }                                                                  \
     } while (0)
 
 /* CHUNK_(TZ, BZ): the samples of a chunk (a stretch where neither
@@ -140,32 +146,11 @@ for (q = 0; q < n; q++) {                                                  \
         int s = OPAQUE_RUN(p);                                             \
         if (p + s > icount) { p = icount + 1; break; }                     \
         /* voxels p .. p+s-2 are not needed */                             \
-        {                                                                  \
-            /* we are inside a chunk: consume q first */                   \
-            const int x_ = p + s - 1;   /* the voxel to go on from */      \
-            const int c_ = x_ >> VP_CK_SHIFT;                              \
-            tl -= q; bl -= q;                                              \
-            if (c_ << VP_CK_SHIFT > p) {                                   \
-                /* from the checkpoint at or before voxel x_ */            \
-                const int m_ = x_ - (c_ << VP_CK_SHIFT);                   \
-                SKIP_FROM_CK(tck, tr0, td0, tr, td, tl, tnz, m_, s);       \
-                SKIP_FROM_CK(bck, br0, bd0, br, bd, bl, bnz, m_, s);       \
-            } else {                                                       \
-                tr = vp_skip_runs(tr, &td, &tl, &tnz, s - 1, bpv);         \
-                br = vp_skip_runs(br, &bd, &bl, &bnz, s - 1, bpv);         \
-            }                                                              \
-            p += s - 1;                                                    \
-            while (tl == 0) { tnz ^= 1; tl = *tr++; }                      \
-            while (bl == 0) { bnz ^= 1; bl = *br++; }                      \
-            prt = tnz ? td : NULL;                                         \
-            prb = bnz ? bd : NULL;                                         \
-            if (tnz) { LOAD_T(td, pta, ptc); td += bpv; }                  \
-            else { pta = 0; for (ch = 0; ch < KCH; ch++) ptc[ch] = 0; }    \
-            if (bnz) { LOAD_B(bd, pba, pbc); bd += bpv; }                  \
-            else { pba = 0; for (ch = 0; ch < KCH; ch++) pbc[ch] = 0; }    \
-            tl--; bl--; p++;                                               \
-            have_prev = 1;                                                 \
-        }                                                                  \
+        p += s - 1;                                                        \
+        RELOAD_PREV(tm, tb, td0, td, prt, pta, ptc, LOAD_T);               \
+        RELOAD_PREV(bm, bb, bd0, bd, prb, pba, pbc, LOAD_B);               \
+        p++;                                                               \
+        have_prev = 1;                                                     \
         q = -1;             /* chunk consumed: restart */                  \
         break;                                                             \
     }                                                                      \
@@ -274,9 +259,7 @@ static void KNAME(vpKArgs *ka)
                     (j == jcount || sd[j + 1] == sd[j]))
                     continue;
             }
-            /* cursors over the top (j-1) and bottom (j) voxel scanlines */
-            const unsigned char *tr = NULL, *td = NULL, *br = NULL, *bd = NULL;
-            int tl = INT_MAX, tnz = 0, bl = INT_MAX, bnz = 0;
+            const unsigned char *td = NULL, *bd = NULL;
             float *row = ib->pix + ((size_t)(sv + j) * W + su) * PS;
             uint32_t *lnk = ib->lnk + (size_t)(sv + j) * W + su;
             const int lnk_end = W - su;     /* pixels left in this row */
@@ -308,33 +291,34 @@ static void KNAME(vpKArgs *ka)
             (void)srow0;
             (void)sgoff;
 #endif
-            /* the scanlines' starts and checkpoints, for skips */
-            const unsigned char *tr0 = NULL, *td0 = NULL;
-            const unsigned char *br0 = NULL, *bd0 = NULL;
-            const vpCheckpoint *tck = NULL, *bck = NULL;
+            /* the top (j-1) and bottom (j) voxel scanlines: their mask
+             * words, the records before each word and their first record
+             * (a missing scanline has the zero mask after the last and no
+             * records); td and bd: the next record from voxel p on */
+            const size_t nw = rle->mask_words;
+            const size_t zs = (size_t)kcount * jcount * nw;
+            const uint64_t *tm = rle->mask + zs, *bm = rle->mask + zs;
+            const uint32_t *tb = rle->mask_base + zs, *bb = rle->mask_base + zs;
+            const unsigned char *td0 = rle->data, *bd0 = rle->data;
             for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0.0f;
             if (j > 0) {
-                size_t s = (size_t)k * jcount + (j - 1);
-                tr = tr0 = rle->runs + rle->scan_run[s];
+                const size_t s = (size_t)k * jcount + (j - 1);
+                tm = rle->mask + s * nw;
+                tb = rle->mask_base + s * nw;
                 td = td0 = rle->data + rle->scan_data[s] * bpv;
-                tl = *tr++;
-                if (rle->ck != NULL)
-                    tck = rle->ck + s * rle->ck_per_scan;
             }
             if (j < jcount) {
-                size_t s = (size_t)k * jcount + j;
-                br = br0 = rle->runs + rle->scan_run[s];
+                const size_t s = (size_t)k * jcount + j;
+                bm = rle->mask + s * nw;
+                bb = rle->mask_base + s * nw;
                 bd = bd0 = rle->data + rle->scan_data[s] * bpv;
-                bl = *br++;
-                if (rle->ck != NULL)
-                    bck = rle->ck + s * rle->ck_per_scan;
             }
 
             while (p < icount) {
-                int n, q;
-                while (tl == 0) { tnz ^= 1; tl = *tr++; }
-                while (bl == 0) { bnz ^= 1; bl = *br++; }
-                n = tl < bl ? tl : bl;
+                /* a chunk: from p to where either scanline's bit changes */
+                const unsigned tnz = (unsigned)(tm[p >> 6] >> (p & 63)) & 1u;
+                const unsigned bnz = (unsigned)(bm[p >> 6] >> (p & 63)) & 1u;
+                int n = vp_mask_change(tm, bm, nw, p, tnz, bnz) - p, q;
                 if (n > icount - p) n = icount - p;
 
                 if (!tnz && !bnz) {
@@ -349,14 +333,14 @@ static void KNAME(vpKArgs *ka)
                         for (ch = 0; ch < KCH; ch++) ptc[ch] = pbc[ch] = 0;
                         pta = pba = 0;
                     }
-                    tl -= n; bl -= n; p += n;
+                    p += n;
                     continue;
                 }
 
                 if (tnz && bnz) { CHUNK_(1, 1) }
                 else if (tnz) { CHUNK_(1, 0) }
                 else { CHUNK_(0, 1) }
-                if (q == n) { tl -= n; bl -= n; }
+                (void)q;
             }
             if (p == icount && have_prev) {
                 float cta = 0, ctc[KCH], cba = 0, cbc[KCH];
@@ -366,7 +350,6 @@ static void KNAME(vpKArgs *ka)
             }
             (void)prt; (void)prb; (void)crt; (void)crb;
             (void)lnk_end;
-            (void)tr0; (void)td0; (void)br0; (void)bd0;
         }
     }
     ka->composites += ncomp;

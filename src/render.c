@@ -150,7 +150,7 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
                              const unsigned char *image, const vpRLE **rle)
 {
     vpResult r;
-    vpRLE *copy;
+    const vpRLE *copy;
 
     if ((r = vp_check_voxel_fields(vpc)) != VP_OK)
         return r;
@@ -162,7 +162,6 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
     copy = vp_rle_axis(vpc, v->axis, &r);
     if (copy == NULL)
         return vp_error(vpc, r);
-    vp_rle_checkpoints(vpc, copy);      /* before any thread reads them */
     if (image == NULL || vpc->image_width <= 0 || vpc->image_height <= 0)
         return vp_error(vpc, VPERROR_BAD_IMAGE);
     if ((r = vp_check_image(vpc)) != VP_OK)

@@ -76,61 +76,75 @@ void vp_rle_free(vpContext *vpc, vpRLE *rle)
     }
     vp_free(vpc, rle->scan_run);
     vp_free(vpc, rle->scan_data);
-    vp_free(vpc, rle->ck);
+    vp_free(vpc, rle->mask);
+    vp_free(vpc, rle->mask_base);
     vp_free(vpc, rle);
 }
 
-void vp_rle_checkpoints(vpContext *vpc, vpRLE *rle)
+/* Sets bits [a, b) of m. */
+static void set_bits(uint64_t *m, size_t a, size_t b)
+{
+    while (a < b) {
+        const size_t w = a >> 6, o = a & 63;
+        const size_t n = b - a < 64 - o ? b - a : 64 - o;
+        m[w] |= (n == 64 ? ~UINT64_C(0) : (UINT64_C(1) << n) - 1) << o;
+        a += n;
+    }
+}
+
+vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
 {
     const size_t scans = (size_t)rle->jlen * (size_t)rle->klen;
-    size_t per, s, c;
-    vpCheckpoint *ck;
+    const size_t ilen = rle->ilen > 0 ? (size_t)rle->ilen : 0;
+    const size_t nw = ilen > 0 ? (ilen + 63) >> 6 : 1;
+    uint64_t *mask;
+    uint32_t *base;
+    size_t s;
 
-    if (rle->ck != NULL || rle->ck_tried)
-        return;
-    rle->ck_tried = 1;
-    if (rle->ilen <= 1 || rle->ilen > 65535 || scans == 0)
-        return;
-    per = (size_t)(rle->ilen - 1) >> VP_CK_SHIFT;
-    if (per == 0 || scans > SIZE_MAX / sizeof(*ck) / per)
-        return;
-    ck = vp_alloc(vpc, scans * per * sizeof(*ck), "RLE skip checkpoints");
-    if (ck == NULL)
-        return;
+    if (rle->mask != NULL)
+        return VP_OK;
+    if (ilen > UINT32_MAX || scans + 1 > SIZE_MAX / sizeof(*mask) / nw)
+        return VPERROR_NO_MEMORY;
+    mask = vp_calloc(vpc, (scans + 1) * nw * sizeof(*mask), "RLE masks");
+    base = vp_calloc(vpc, (scans + 1) * nw * sizeof(*base), "RLE mask counts");
+    if (mask == NULL || base == NULL)
+        goto fail_mem;
     for (s = 0; s < scans; s++) {
-        const unsigned char *r0 = rle->runs + rle->scan_run[s];
-        const unsigned char *r = r0, *end = rle->runs + rle->scan_run[s + 1];
-        size_t pos = 0, d = 0;      /* voxels and records before run r */
+        const unsigned char *r = rle->runs + rle->scan_run[s];
+        const unsigned char *end = rle->runs + rle->scan_run[s + 1];
+        uint64_t *m = mask + s * nw;
+        size_t pos = 0, n = 0, w;
         unsigned nz = 0;
-        if (rle->scan_run[s + 1] < rle->scan_run[s] ||
-            rle->scan_run[s + 1] - rle->scan_run[s] > 65535)
-            goto bad;
-        for (c = 1; c <= per; c++) {
-            const size_t x = c << VP_CK_SHIFT;
-            vpCheckpoint *e = ck + s * per + (c - 1);
-            for (;;) {
-                if (r >= end)
-                    goto bad;       /* the runs do not cover ilen */
-                if (pos + *r > x)
-                    break;
-                pos += *r;
-                if (nz)
-                    d += *r;
-                nz ^= 1;
-                r++;
-            }
-            /* voxel x is in run r, which starts at voxel pos */
-            e->run = (uint16_t)(r + 1 - r0);
-            e->data = (uint16_t)(d + (nz ? x - pos : 0));
-            e->left = (uint16_t)(pos + *r - x);
-            e->nz = (uint16_t)nz;
+        if (rle->scan_run[s + 1] < rle->scan_run[s])
+            goto fail_bad;
+        for (; r < end; r++, nz ^= 1) {
+            if (*r > ilen - pos)
+                goto fail_bad;
+            if (nz)
+                set_bits(m, pos, pos + *r);
+            pos += *r;
         }
+        for (w = 0; w < nw; w++) {
+            uint64_t x = m[w];
+            base[s * nw + w] = (uint32_t)n;
+            for (; x != 0; x &= x - 1)      /* once per render setup */
+                n++;
+        }
+        if (pos != ilen || n != rle->scan_data[s + 1] - rle->scan_data[s])
+            goto fail_bad;
     }
-    rle->ck = ck;
-    rle->ck_per_scan = per;
-    return;
-bad:
-    vp_free(vpc, ck);
+    rle->mask = mask;
+    rle->mask_base = base;
+    rle->mask_words = nw;
+    return VP_OK;
+fail_mem:
+    vp_free(vpc, mask);
+    vp_free(vpc, base);
+    return VPERROR_NO_MEMORY;
+fail_bad:
+    vp_free(vpc, mask);
+    vp_free(vpc, base);
+    return VPERROR_BAD_VOLUME;
 }
 
 

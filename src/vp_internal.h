@@ -33,15 +33,6 @@ typedef void (*vpLogAllocFunc)(void *ptr, int size, char *use, int line,
 typedef void (*vpLogFreeFunc)(void *ptr, void *client);
 typedef void (*vpStatusFunc)(double fraction, void *client);
 
-/* A run cursor's state at one voxel of a scanline (see vpRLE's ck): the
- * run byte after the current run and the records before the voxel, both
- * counted from the scanline's start, the voxels left in the current run
- * (from this one on, at least 1) and whether that run is non-transparent. */
-typedef struct {
-    uint16_t run, data, left, nz;
-} vpCheckpoint;
-#define VP_CK_SHIFT 4               /* a checkpoint every 16 voxels */
-
 /*
  * One run-length copy of the classified volume, in the permuted (i,j,k)
  * order of its principal axis (X copy: i=y j=z k=x; Y: i=z j=x k=y;
@@ -63,17 +54,14 @@ typedef struct {
     size_t *scan_run;
     size_t *scan_data;
     int mapped;                 /* runs/data point into a mapped file */
-    /* The shear-warp kernels skip the voxels behind opaque pixels; walking
-     * the runs one by one there cost 100 K run steps and a fifth of the
-     * kernel's mispredicted branches per brainsmall render (callgrind).
-     * ck holds the cursor at voxels 16, 32, .. of every scanline
-     * (ck_per_scan of them, scanline s's from ck + s * ck_per_scan), so
-     * that a skip walks at most 15 voxels' runs.  Made by a render's
-     * first use of the copy (vp_rle_checkpoints); NULL when not made, and
-     * the kernels walk. */
-    vpCheckpoint *ck;
-    size_t ck_per_scan;
-    int ck_tried;
+    /* The runs as bits, for the shear-warp kernels (vp_rle_masks): bit x
+     * of the mask_words words at mask + s * mask_words is set when voxel
+     * x of scanline s is non-transparent, and mask_base at the same index
+     * counts the records before each word.  One all-zero scanline follows
+     * the last. */
+    uint64_t *mask;
+    uint32_t *mask_base;
+    size_t mask_words;
 } vpRLE;
 
 /* The classified volume: up to three copies; copies are built lazily. */
@@ -283,10 +271,12 @@ vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
-/* Makes rle->ck if it can (once: out of memory, runs that do not cover
- * their scanline or scanlines too long for its 16-bit fields leave it
- * NULL). */
-void vp_rle_checkpoints(vpContext *vpc, vpRLE *rle);
+/* Makes rle's masks unless it has them: VPERROR_NO_MEMORY, or
+ * VPERROR_BAD_VOLUME for runs that do not cover their scanline or do not
+ * match its records.  The masks are a cache of the runs, made by the
+ * compositing entries (vp_composite, vp_composite_stereo) on the calling
+ * thread before any band starts, whence their const copy is cast. */
+vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle);
 
 /* ---- brute.c ---- */
 /* Shade of one raw voxel (lookup or callback), 0..255, not premultiplied;

@@ -564,138 +564,110 @@ static void test_bad_strides(void **state)
     vpDestroyContext(s.vpc);
 }
 
-/* Each skip checkpoint holds the cursor that a walk over the scanline's
- * runs from its start has at that voxel. */
-static void check_checkpoints(const vpRLE *r)
+/* Each scanline's mask has the bits of its non-transparent voxels, the
+ * counts before each word add up its records, and the scanline after the
+ * last is all zero (the missing scanline above or below a slice). */
+static void check_masks(const vpRLE *r)
 {
-    size_t s, c;
-    assert_non_null(r->ck);
-    assert_int_equal(r->ck_per_scan, (size_t)(r->ilen - 1) >> VP_CK_SHIFT);
-    for (s = 0; s < (size_t)r->jlen * r->klen; s++) {
-        const unsigned char *run = r->runs + r->scan_run[s], *r0 = run;
-        size_t pos = 0, d = 0;
+    const size_t scans = (size_t)r->jlen * r->klen, nw = r->mask_words;
+    size_t s, w;
+    assert_non_null(r->mask);
+    assert_int_equal(nw, ((size_t)r->ilen + 63) / 64);
+    for (s = 0; s < scans; s++) {
+        const unsigned char *run = r->runs + r->scan_run[s];
+        size_t x = 0, n = 0;
         int nz = 0;
-        for (c = 1; c <= r->ck_per_scan; c++) {
-            const size_t x = c << VP_CK_SHIFT;
-            const vpCheckpoint *e = r->ck + s * r->ck_per_scan + c - 1;
-            while (pos + *run <= x) {
-                pos += *run;
-                d += nz ? *run : 0;
-                nz ^= 1;
-                run++;
+        while (x < (size_t)r->ilen) {
+            size_t len = *run++, q;
+            for (q = 0; q < len; q++, x++) {
+                if (x % 64 == 0)
+                    assert_int_equal(r->mask_base[s * nw + x / 64], n);
+                assert_int_equal((r->mask[s * nw + x / 64] >> (x % 64)) & 1,
+                                 nz);
+                n += (size_t)nz;
             }
-            assert_int_equal(e->run, run + 1 - r0);
-            assert_int_equal(e->left, pos + *run - x);
-            assert_int_equal(e->nz, nz);
-            assert_int_equal(e->data, d + (nz ? x - pos : 0));
+            nz ^= 1;
         }
+        for (; x < nw * 64; x++)
+            assert_int_equal((r->mask[s * nw + x / 64] >> (x % 64)) & 1, 0);
+        assert_int_equal(n, r->scan_data[s + 1] - r->scan_data[s]);
+    }
+    for (w = 0; w < nw; w++) {
+        assert_true(r->mask[scans * nw + w] == 0);
+        assert_int_equal(r->mask_base[scans * nw + w], 0);
     }
 }
 
-/* Drops every copy's checkpoints for good: the kernels walk the runs. */
-static void no_checkpoints(vpContext *vpc)
+/* The fixed-layout kernel on brainsmall (128-voxel scanlines of many
+ * short runs, two mask words each, and opaque skips across both): the
+ * reference's floats and composite counts, at both ray-termination
+ * thresholds, from three yaws on 1 and 2 threads. */
+static void test_kernel_brainsmall(void **state)
 {
-    int a;
-    for (a = 0; a < 3; a++) {
-        vpRLE *r = vpc->cv->axis[a];
-        if (r == NULL)
-            continue;
-        vp_free(vpc, r->ck);
-        r->ck = NULL;
-        r->ck_tried = 1;
-    }
-}
-
-/* A skip over opaque pixels that starts from a checkpoint lands where a
- * walk over every run does: images, counters and stereo pairs are the
- * same bytes with and without them (brainsmall, where skips cross up to
- * seven checkpoints of 128-voxel scanlines), for mono and stereo renders,
- * both ray-termination thresholds, three yaws and two threads. */
-static void test_skip_checkpoints(void **state)
-{
-    enum { N = TU_IMAGE_SIZE * TU_IMAGE_SIZE };
-    static unsigned char ref[2][3][6][N], img[N], l[N], r[N];
-    static long long comps[2][3][6];
     const double yaws[3] = { 30, 130, 300 };
-    const int modes[3][2] = {
-        { VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST },
-        { VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST },
-        { VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR },
-    };
     tu_brain *b = NULL;
-    int pass, e, y, m, checked = 0;
+    int e, y, t, checked = 0;
     (void)state;
     if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
         tu_brain_free(b);
         print_message("# brainsmall.den not found: skipping\n");
         skip();
     }
-    assert_int_equal(vpSetd(b->vpc, VP_STEREO_ANGLE, 2.0), VP_OK);
-    for (pass = 0; pass < 2; pass++) {
-        if (pass == 1)
-            no_checkpoints(b->vpc);
-        for (e = 0; e < 2; e++) {
-            assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY,
-                                    e ? 1.0 : 0.95), VP_OK);
-            for (y = 0; y < 3; y++) {
-                int a, t;
-                assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
-                for (t = 1; t <= 2; t++) {
-                    assert_int_equal(vpSeti(b->vpc, VP_NUM_THREADS, t), VP_OK);
-                    assert_int_equal(tu_brain_render(b), VP_OK);
-                    if (t == 1) {
-                        memcpy(ref[pass][y][e * 3], b->image, N);
-                        assert_int_equal(vpGeti(b->vpc,
-                                                VP_STEREO_LEFT_COMPOSITES,
-                                                &a), VP_OK);
-                        comps[pass][y][e * 3] = a;
-                    } else
-                        assert_memory_equal(ref[pass][y][e * 3], b->image, N);
-                }
-                assert_int_equal(vpSeti(b->vpc, VP_NUM_THREADS, 1), VP_OK);
-                for (m = 0; m < 3; m++) {
-                    assert_int_equal(vpSeti(b->vpc, VP_STEREO_MODE,
-                                            modes[m][0]), VP_OK);
-                    assert_int_equal(vpSeti(b->vpc, VP_STEREO_REPROJECTION,
-                                            modes[m][1]), VP_OK);
-                    assert_int_equal(vpRenderStereo(b->vpc, l, r), VP_OK);
-                    if (m < 2) {
-                        /* left or middle eye and the right one */
-                        memcpy(ref[pass][y][e * 3 + 1 + m], r, N);
-                        assert_int_equal(vpGeti(b->vpc,
-                                                VP_STEREO_RIGHT_COMPOSITES,
-                                                &a), VP_OK);
-                        comps[pass][y][e * 3 + 1 + m] = a;
-                    } else
-                        memcpy(img, l, N);
+    assert_int_equal(b->vpc->cv->rle_bpv, 4);
+    for (e = 0; e < 2; e++) {
+        assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, e ? 1.0 : 0.95),
+                         VP_OK);
+        for (y = 0; y < 3; y++) {
+            vpContext *vpc = b->vpc;
+            const vpRLE *rle;
+            vpResult err;
+            float *ref;
+            size_t n;
+            long long comps1 = 0;
+            assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
+            assert_int_equal(vp_update_view(vpc), VP_OK);
+            rle = vp_rle_axis(vpc, vpc->view.axis, &err);
+            assert_non_null(rle);
+            assert_int_equal(vp_ibuf_reserve(vpc, &vpc->ibuf,
+                                             vpc->view.int_width,
+                                             vpc->view.int_height, 1), VP_OK);
+            n = (size_t)vpc->view.int_width * vpc->view.int_height * 2;
+            ref = malloc(n * sizeof(float));
+            assert_non_null(ref);
+            reference_composite(vpc, &vpc->view, rle, ref);
+            for (t = 1; t <= 2; t++) {
+                assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, t), VP_OK);
+                vp_clear_ibuf(&vpc->ibuf);
+                assert_int_equal(vp_composite(vpc, &vpc->view, rle,
+                                              &vpc->ibuf), VP_OK);
+                if (t == 1)
+                    comps1 = vpc->stereo_left_composites;
+                assert_true(comps1 == vpc->stereo_left_composites);
+                if (memcmp(ref, vpc->ibuf.pix, n * sizeof(float)) != 0) {
+                    free(ref);
+                    fail_msg("yaw %g, ERT %s, %d threads: the kernel's "
+                             "floats differ from the reference's", yaws[y],
+                             e ? "1.0" : "0.95", t);
                 }
             }
-        }
-        if (pass == 0) {
-            int a;
-            for (a = 0; a < 3; a++)
-                if (b->vpc->cv->axis[a] != NULL) {
-                    check_checkpoints(b->vpc->cv->axis[a]);
-                    checked++;
-                }
-            assert_true(checked > 0);
+            assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+            free(ref);
+            check_masks(rle);
+            checked++;
         }
     }
-    for (y = 0; y < 3; y++)
-        for (m = 0; m < 6; m++) {
-            assert_memory_equal(ref[0][y][m], ref[1][y][m], N);
-            assert_true(comps[0][y][m] == comps[1][y][m]);
-        }
+    assert_int_equal(checked, 6);
     tu_brain_free(b);
 }
 
-/* Runs that do not cover their scanline leave an RLE without checkpoints
- * (the kernels then walk), rather than checkpoints past the runs. */
-static void test_checkpoints_bad_runs(void **state)
+/* Runs that do not cover their scanline, or mask bits that do not match
+ * its records, are VPERROR_BAD_VOLUME (a kernel reading records by the
+ * bits would read past them); consistent runs give the masks. */
+static void test_masks_bad_runs(void **state)
 {
     vpContext *vpc = vpCreateContext();
-    vpRLE *r = vp_rle_create(vpc, 40, 1, 1);
-    static unsigned char runs[4] = { 10, 5, 3, 2 };  /* 20 of 40 voxels */
+    vpRLE *r = vp_rle_create(vpc, 70, 1, 1);
+    static unsigned char runs[4] = { 10, 5, 3, 2 };  /* 20 of 70 voxels */
     (void)state;
     assert_non_null(r);
     r->runs = runs;
@@ -704,15 +676,20 @@ static void test_checkpoints_bad_runs(void **state)
     r->scan_run[1] = 4;
     r->scan_data[0] = 0;
     r->scan_data[1] = 7;
-    vp_rle_checkpoints(vpc, r);
-    assert_null(r->ck);
-    runs[3] = 22;                   /* now 40: checkpoints at 16 and 32 */
-    r->ck_tried = 0;
-    vp_rle_checkpoints(vpc, r);
-    check_checkpoints(r);
-    assert_int_equal(r->ck[0].nz, 0);       /* voxel 16 in the 3-run */
-    assert_int_equal(r->ck[1].nz, 1);       /* voxel 32 in the 22-run */
-    assert_int_equal(r->ck[1].data, 5 + 14);
+    assert_int_equal(vp_rle_masks(vpc, r), VPERROR_BAD_VOLUME);
+    assert_null(r->mask);
+    runs[3] = 52;                   /* now 70 voxels: 57 records */
+    assert_int_equal(vp_rle_masks(vpc, r), VPERROR_BAD_VOLUME);
+    r->scan_data[1] = 57;
+    runs[0] = 200;                  /* a run past the scanline's end */
+    assert_int_equal(vp_rle_masks(vpc, r), VPERROR_BAD_VOLUME);
+    runs[0] = 10;
+    assert_int_equal(vp_rle_masks(vpc, r), VP_OK);
+    check_masks(r);
+    /* voxels 10-14 and 18-69: the second word starts after 5 + 46 */
+    assert_true(r->mask[0] == ((UINT64_C(0x1f) << 10) |
+                               (~UINT64_C(0) << 18)));
+    assert_int_equal(r->mask_base[1], 51);
     vp_rle_free(vpc, r);
     vpDestroyContext(vpc);
 }
@@ -730,8 +707,8 @@ int main(void)
         cmocka_unit_test(test_timers_and_errors),
         cmocka_unit_test(test_callback_shader),
         cmocka_unit_test(test_bad_strides),
-        cmocka_unit_test(test_skip_checkpoints),
-        cmocka_unit_test(test_checkpoints_bad_runs),
+        cmocka_unit_test(test_kernel_brainsmall),
+        cmocka_unit_test(test_masks_bad_runs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
