@@ -52,15 +52,27 @@ static inline unsigned vp_popcount64(uint64_t x)
 #define PIXEL_OPAQUE(p) (lnk[p] != 0)
 
 /* Length of the run of opaque pixels starting at p, following and then
- * compressing the links so that later scanlines jump in one step. */
+ * compressing the links so that later scanlines jump in one step.  Every
+ * pixel on the chain gets the run's end, not only p: a slice's row starts
+ * where the shear puts it, and where that moves right from slice to slice
+ * a walk starting one pixel past the last one's start found p's shortcut
+ * behind it and followed the short links of the pixels after it, one by
+ * one (brainsmall at yaws 190-210 and 330-350: 15 % more instructions per
+ * render and half as much time again as at the mirrored yaws). */
 #define OPAQUE_RUN(p) opaque_run(lnk, (p), lnk_end)
 
 static inline int opaque_run(uint32_t *lnk, int p, int end)
 {
-    uint32_t s = lnk[p];
-    while (p + (int)s < end && lnk[p + s] != 0)
+    uint32_t s = lnk[p], q, n;
+    if (p + (int)s >= end || lnk[p + s] == 0)
+        return (int)s;
+    do
         s += lnk[p + s];
-    lnk[p] = s;
+    while (p + (int)s < end && lnk[p + s] != 0);
+    for (q = 0; q < s; q += n) {
+        n = lnk[p + q];
+        lnk[p + q] = s - q;
+    }
     return (int)s;
 }
 

@@ -601,10 +601,12 @@ static void check_masks(const vpRLE *r)
 /* The fixed-layout kernel on brainsmall (128-voxel scanlines of many
  * short runs, two mask words each, and opaque skips across both): the
  * reference's floats and composite counts, at both ray-termination
- * thresholds, from three yaws on 1 and 2 threads. */
+ * thresholds, from four yaws on 1 and 2 threads.  At yaw 210 the rows
+ * start further right from slice to slice, so that skips start inside
+ * runs of opaque pixels whose links an earlier slice compressed. */
 static void test_kernel_brainsmall(void **state)
 {
-    const double yaws[3] = { 30, 130, 300 };
+    const double yaws[4] = { 30, 130, 210, 300 };
     tu_brain *b = NULL;
     int e, y, t, checked = 0;
     (void)state;
@@ -617,7 +619,7 @@ static void test_kernel_brainsmall(void **state)
     for (e = 0; e < 2; e++) {
         assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, e ? 1.0 : 0.95),
                          VP_OK);
-        for (y = 0; y < 3; y++) {
+        for (y = 0; y < 4; y++) {
             vpContext *vpc = b->vpc;
             const vpRLE *rle;
             vpResult err;
@@ -656,7 +658,7 @@ static void test_kernel_brainsmall(void **state)
             checked++;
         }
     }
-    assert_int_equal(checked, 6);
+    assert_int_equal(checked, 8);
     tu_brain_free(b);
 }
 
