@@ -38,15 +38,6 @@ static inline int vp_mask_change(const uint64_t *tm, const uint64_t *bm,
 #endif
 }
 
-static inline unsigned vp_popcount64(uint64_t x)
-{
-    x = x - ((x >> 1) & UINT64_C(0x5555555555555555));
-    x = (x & UINT64_C(0x3333333333333333)) +
-        ((x >> 2) & UINT64_C(0x3333333333333333));
-    x = (x + (x >> 4)) & UINT64_C(0x0f0f0f0f0f0f0f0f);
-    return (unsigned)((x * UINT64_C(0x0101010101010101)) >> 56);
-}
-
 /* ---- the mono kernels: one directly composited image ---- */
 
 #define PIXEL_OPAQUE(p) (lnk[p] != 0)

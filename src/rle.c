@@ -125,10 +125,8 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
             pos += *r;
         }
         for (w = 0; w < nw; w++) {
-            uint64_t x = m[w];
             base[s * nw + w] = (uint32_t)n;
-            for (; x != 0; x &= x - 1)      /* once per render setup */
-                n++;
+            n += vp_popcount64(m[w]);
         }
         if (pos != ilen || n != rle->scan_data[s + 1] - rle->scan_data[s])
             goto fail_bad;

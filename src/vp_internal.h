@@ -271,6 +271,15 @@ vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
+/* The set bits of x (in SWAR: x86-64's baseline has no popcnt). */
+static inline unsigned vp_popcount64(uint64_t x)
+{
+    x = x - ((x >> 1) & UINT64_C(0x5555555555555555));
+    x = (x & UINT64_C(0x3333333333333333)) +
+        ((x >> 2) & UINT64_C(0x3333333333333333));
+    x = (x + (x >> 4)) & UINT64_C(0x0f0f0f0f0f0f0f0f);
+    return (unsigned)((x * UINT64_C(0x0101010101010101)) >> 56);
+}
 /* Makes rle's masks unless it has them: VPERROR_NO_MEMORY, or
  * VPERROR_BAD_VOLUME for runs that do not cover their scanline or do not
  * match its records.  The masks are a cache of the runs, made by the
