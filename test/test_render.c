@@ -696,6 +696,43 @@ static void test_masks_bad_runs(void **state)
     vpDestroyContext(vpc);
 }
 
+/* A render whose copy has runs the masks cannot be made from fails with
+ * VPERROR_BAD_VOLUME, leaves no masks behind and the context usable: the
+ * same volume, repaired, renders the image it rendered before. */
+static void test_render_bad_runs(void **state)
+{
+    static scene s;
+    static unsigned char img1[64 * 64];
+    vpRLE *r;
+    unsigned char saved;
+    int a;
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    set_view(s.vpc, 30, -15);
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    memcpy(img1, s.image, sizeof(img1));
+    a = s.vpc->view.axis;
+    r = s.vpc->cv->axis[a];
+    assert_non_null(r);
+    assert_non_null(r->mask);
+    vp_free(s.vpc, r->mask);
+    vp_free(s.vpc, r->mask_base);
+    r->mask = NULL;
+    r->mask_base = NULL;
+    saved = r->runs[0];
+    r->runs[0] = (unsigned char)(saved + 1);    /* one voxel too many */
+    memset(s.image, 0x5A, sizeof(img1));
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VPERROR_BAD_VOLUME);
+    assert_int_equal(vpGetError(s.vpc), VPERROR_BAD_VOLUME);
+    assert_null(r->mask);
+    r->runs[0] = saved;
+    assert_int_equal(vpRenderClassifiedVolume(s.vpc), VP_OK);
+    assert_memory_equal(img1, s.image, sizeof(img1));
+    vpDestroyContext(s.vpc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -711,6 +748,7 @@ int main(void)
         cmocka_unit_test(test_bad_strides),
         cmocka_unit_test(test_kernel_brainsmall),
         cmocka_unit_test(test_masks_bad_runs),
+        cmocka_unit_test(test_render_bad_runs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
