@@ -212,13 +212,60 @@ static void set_view(vpContext *vpc, double yaw, double pitch)
     assert_int_equal(vpRotate(vpc, VP_X_AXIS, pitch), VP_OK);
 }
 
+/* The kernel for vpc's current view on each of the thread counts, from
+ * a cleared intermediate image: the reference's floats and the same
+ * composite count every time.  Returns the copy it composited. */
+static const vpRLE *kernel_matches_reference(vpContext *vpc, int channels,
+                                             const int *threads, int nt,
+                                             const char *what)
+{
+    const vpRLE *rle;
+    vpResult err;
+    float *ref;
+    size_t n;
+    long long comps1 = 0;
+    int ti;
+    assert_int_equal(vp_update_view(vpc), VP_OK);
+    rle = vp_rle_axis(vpc, vpc->view.axis, &err);
+    assert_non_null(rle);
+    assert_int_equal(vp_ibuf_reserve(vpc, &vpc->ibuf, vpc->view.int_width,
+                                     vpc->view.int_height, channels), VP_OK);
+    n = (size_t)vpc->view.int_width * vpc->view.int_height * (channels + 1);
+    ref = malloc(n * sizeof(float));
+    assert_non_null(ref);
+    reference_composite(vpc, &vpc->view, rle, ref);
+    /* the kernel on one thread and split into bands of rows over several
+     * (VP_NUM_THREADS): the same floats as the reference */
+    for (ti = 0; ti < nt; ti++) {
+        long long comps;
+        assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, threads[ti]), VP_OK);
+        vp_clear_ibuf(&vpc->ibuf);
+        assert_int_equal(vp_composite(vpc, &vpc->view, rle, &vpc->ibuf),
+                         VP_OK);
+        comps = vpc->stereo_left_composites;
+        if (ti == 0)
+            comps1 = comps;
+        assert_true(comps == comps1);   /* the same work, shared out */
+        if (memcmp(ref, vpc->ibuf.pix, n * sizeof(float)) != 0) {
+            size_t q, bad = 0;
+            for (q = 0; q < n; q++)
+                if (ref[q] != vpc->ibuf.pix[q]) bad++;
+            free(ref);
+            fail_msg("%s, axis %d, %d threads: %zu of %zu floats differ",
+                     what, vpc->view.axis, threads[ti], bad, n);
+        }
+    }
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+    free(ref);
+    return rle;
+}
+
 static void check_kernel(int channels, int materials, double minop,
                          double maxop, int depth_cue)
 {
     static scene s;
     static const int threads[] = { 1, 2, 3, 7 };
-    int vi, ti, axes_seen[3] = { 0, 0, 0 };
-    long long comps1 = 0;
+    int vi, axes_seen[3] = { 0, 0, 0 };
     make_scene(&s, channels, materials, minop);
     /* the record layout the kernel choice depends on */
     assert_int_equal(s.vpc->cv->rle_bpv,
@@ -228,51 +275,15 @@ static void check_kernel(int channels, int materials, double minop,
     assert_int_equal(vpSetd(s.vpc, VP_MAX_RAY_OPACITY, maxop), VP_OK);
     assert_int_equal(vpEnable(s.vpc, VP_DEPTH_CUE, depth_cue), VP_OK);
     for (vi = 0; vi < NVIEWS; vi++) {
-        const vpRLE *rle;
-        vpResult err;
-        float *ref;
-        size_t n;
+        char what[160];
         set_view(s.vpc, views[vi].yaw, views[vi].pitch);
-        assert_int_equal(vp_update_view(s.vpc), VP_OK);
+        snprintf(what, sizeof(what), "view %d (yaw %g pitch %g), ch %d "
+                 "mat %d minop %g maxop %g", vi, views[vi].yaw,
+                 views[vi].pitch, channels, materials, minop, maxop);
+        kernel_matches_reference(s.vpc, channels, threads,
+                                 (int)(sizeof(threads) / sizeof(threads[0])),
+                                 what);
         axes_seen[s.vpc->view.axis] = 1;
-        rle = vp_rle_axis(s.vpc, s.vpc->view.axis, &err);
-        assert_non_null(rle);
-        assert_int_equal(vp_ibuf_reserve(s.vpc, &s.vpc->ibuf,
-                                         s.vpc->view.int_width,
-                                         s.vpc->view.int_height,
-                                         channels), VP_OK);
-        n = (size_t)s.vpc->view.int_width * s.vpc->view.int_height *
-            (channels + 1);
-        ref = malloc(n * sizeof(float));
-        assert_non_null(ref);
-        reference_composite(s.vpc, &s.vpc->view, rle, ref);
-        /* the kernel on one thread and split into bands of rows over
-         * several (VP_NUM_THREADS): the same floats as the reference */
-        for (ti = 0; ti < (int)(sizeof(threads) / sizeof(threads[0])); ti++) {
-            long long comps;
-            assert_int_equal(vpSeti(s.vpc, VP_NUM_THREADS, threads[ti]),
-                             VP_OK);
-            vp_clear_ibuf(&s.vpc->ibuf);
-            assert_int_equal(vp_composite(s.vpc, &s.vpc->view, rle,
-                                          &s.vpc->ibuf), VP_OK);
-            comps = s.vpc->stereo_left_composites;
-            if (ti == 0)
-                comps1 = comps;
-            assert_true(comps == comps1);   /* the same work, shared out */
-            if (memcmp(ref, s.vpc->ibuf.pix, n * sizeof(float)) != 0) {
-                size_t q, bad = 0;
-                for (q = 0; q < n; q++)
-                    if (ref[q] != s.vpc->ibuf.pix[q]) bad++;
-                free(ref);
-                fail_msg("view %d (yaw %g pitch %g axis %d), %d threads: "
-                         "%zu of %zu floats differ (ch %d mat %d minop %g "
-                         "maxop %g)", vi, views[vi].yaw, views[vi].pitch,
-                         s.vpc->view.axis, threads[ti], bad, n, channels,
-                         materials, minop, maxop);
-            }
-        }
-        assert_int_equal(vpSeti(s.vpc, VP_NUM_THREADS, 1), VP_OK);
-        free(ref);
     }
     /* the views cover every principal axis */
     assert_true(axes_seen[0] && axes_seen[1] && axes_seen[2]);
@@ -608,7 +619,7 @@ static void test_kernel_brainsmall(void **state)
 {
     const double yaws[4] = { 30, 130, 210, 300 };
     tu_brain *b = NULL;
-    int e, y, t, checked = 0;
+    int e, y, checked = 0;
     (void)state;
     if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
         tu_brain_free(b);
@@ -620,41 +631,13 @@ static void test_kernel_brainsmall(void **state)
         assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, e ? 1.0 : 0.95),
                          VP_OK);
         for (y = 0; y < 4; y++) {
-            vpContext *vpc = b->vpc;
-            const vpRLE *rle;
-            vpResult err;
-            float *ref;
-            size_t n;
-            long long comps1 = 0;
+            static const int threads[] = { 1, 2 };
+            char what[64];
             assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
-            assert_int_equal(vp_update_view(vpc), VP_OK);
-            rle = vp_rle_axis(vpc, vpc->view.axis, &err);
-            assert_non_null(rle);
-            assert_int_equal(vp_ibuf_reserve(vpc, &vpc->ibuf,
-                                             vpc->view.int_width,
-                                             vpc->view.int_height, 1), VP_OK);
-            n = (size_t)vpc->view.int_width * vpc->view.int_height * 2;
-            ref = malloc(n * sizeof(float));
-            assert_non_null(ref);
-            reference_composite(vpc, &vpc->view, rle, ref);
-            for (t = 1; t <= 2; t++) {
-                assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, t), VP_OK);
-                vp_clear_ibuf(&vpc->ibuf);
-                assert_int_equal(vp_composite(vpc, &vpc->view, rle,
-                                              &vpc->ibuf), VP_OK);
-                if (t == 1)
-                    comps1 = vpc->stereo_left_composites;
-                assert_true(comps1 == vpc->stereo_left_composites);
-                if (memcmp(ref, vpc->ibuf.pix, n * sizeof(float)) != 0) {
-                    free(ref);
-                    fail_msg("yaw %g, ERT %s, %d threads: the kernel's "
-                             "floats differ from the reference's", yaws[y],
-                             e ? "1.0" : "0.95", t);
-                }
-            }
-            assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
-            free(ref);
-            check_masks(rle);
+            snprintf(what, sizeof(what), "brainsmall yaw %g, ERT %s",
+                     yaws[y], e ? "1.0" : "0.95");
+            check_masks(kernel_matches_reference(b->vpc, 1, threads, 2,
+                                                 what));
             checked++;
         }
     }
