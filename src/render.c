@@ -69,20 +69,24 @@ vpResult vp_depth_cue_table(vpContext *vpc, int needed)
     return VP_OK;
 }
 
-/* Each pixel gets the fog factor of the depth where its ray enters the
- * first slice; compositing already applied the change from there on. */
-void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
+/* The depth of the point where pixel (0,0)'s ray enters the first slice;
+ * depth is affine in the pixel, with steps depth_di and depth_dj. */
+static double dc_base(const vpView *v)
 {
     const int k0 = v->k_ascending ? 0 : v->kcount - 1;
     const double slu = v->shear_i * k0 + v->trans_i;
     const double slv = v->shear_j * k0 + v->trans_j;
-    const double base = v->depth_000 + v->depth_dk * k0 -
-                        v->depth_di * slu - v->depth_dj * slv;
+    return v->depth_000 + v->depth_dk * k0 - v->depth_di * slu -
+           v->depth_dj * slv;
+}
+
+vpResult vp_depth_cue_prepare(vpContext *vpc, const vpView *v,
+                              const vpIntImage *ib)
+{
+    const double base = dc_base(v);
     const double q = vpc->dc_quantization;
-    const int PS = ib->channels + 1, CH = ib->channels;
     double dmax = base, corner;
-    int P, Q, ch, len;
-    long long t0 = vp_now_us();
+    int len;
 
     /* depth is affine in (P,Q): its maximum is at a corner */
     corner = base + v->depth_di * (ib->width - 1);
@@ -99,8 +103,20 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
         const double n = dmax / q + 2;
         len = !(n <= 1e6) ? 1000000 : n < 2 ? 2 : (int)n;
     }
-    if (vp_depth_cue_table(vpc, len) != VP_OK)
-        return;
+    return vp_depth_cue_table(vpc, len);
+}
+
+/* Each pixel gets the fog factor of the depth where its ray enters the
+ * first slice; compositing already applied the change from there on.
+ * Reads the context only (vp_depth_cue_prepare made the table), so the
+ * eyes of a stereo pair can be cued at once on two threads. */
+void vp_depth_cue_apply(const vpContext *vpc, const vpView *v,
+                        vpIntImage *ib)
+{
+    const double base = dc_base(v);
+    const double q = vpc->dc_quantization;
+    const int PS = ib->channels + 1, CH = ib->channels;
+    int P, Q, ch;
 
     /* most pixels are empty; the table index comes from one multiply */
     {
@@ -132,6 +148,13 @@ void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
             }
         }
     }
+}
+
+void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
+{
+    long long t0 = vp_now_us();
+    if (vp_depth_cue_prepare(vpc, v, ib) == VP_OK)
+        vp_depth_cue_apply(vpc, v, ib);
     vpc->timer_us[VPTIMER_DEPTHCUE] += vp_now_us() - t0;
 }
 

@@ -149,17 +149,77 @@ static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
     return VP_OK;
 }
 
-static void finish_image(vpContext *vpc, const vpView *v, vpIntImage *ib,
-                         unsigned char *image, long long *warp_us)
+/* One eye's depth cue and warp, for finish_images. */
+typedef struct {
+    const vpContext *vpc;
+    const vpView *v;
+    vpIntImage *ib;
+    unsigned char *image;
+    int dc;                     /* depth-cue first (its table is made) */
+    long long dc_us, warp_us;
+} vpFinish;
+
+static void finish_part(void *arg, int index, int count)
 {
-    long long t0, t1;
-    if (vpc->dc_enable)
-        vp_depth_cue_pixels(vpc, v, ib);
-    t0 = vp_now_us();
-    vp_warp(vpc, v, ib, image);
+    vpFinish *f = (vpFinish *)arg + index;
+    long long t0 = vp_now_us(), t1;
+    (void)count;
+    if (f->dc)
+        vp_depth_cue_apply(f->vpc, f->v, f->ib);
     t1 = vp_now_us();
-    vpc->timer_us[VPTIMER_WARP] += t1 - t0;
-    *warp_us += t1 - t0;
+    vp_warp_n(f->vpc, f->v, f->ib, f->image, 1);
+    f->dc_us = t1 - t0;
+    f->warp_us = vp_now_us() - t1;
+}
+
+/* Depth cue and warp the n (1 to 3) intermediate images ib[e] of views
+ * v[e] into images img[e], adding each warp's microseconds to *warp_us[e].
+ * The eyes are independent: with threads, and an image too small for a
+ * warp to be split (vp_warp_threads), the eyes take a thread each, and
+ * VPTIMER_DEPTHCUE / VPTIMER_WARP get the wall-clock time of the
+ * longest depth cue and the rest of the section. */
+static void finish_images(vpContext *vpc, int n, const vpView *const *v,
+                          vpIntImage *const *ib, unsigned char *const *img,
+                          long long *const *warp_us)
+{
+    vpFinish f[3];
+    int e, dc = vpc->dc_enable;
+    long long t0 = vp_now_us(), dmax = 0;
+    /* the table is shared context state: made before any thread reads */
+    for (e = 0; e < n && dc; e++)
+        if (vp_depth_cue_prepare(vpc, v[e], ib[e]) != VP_OK)
+            dc = 0;
+    for (e = 0; e < n; e++) {
+        f[e].vpc = vpc;
+        f[e].v = v[e];
+        f[e].ib = ib[e];
+        f[e].image = img[e];
+        f[e].dc = dc;
+        f[e].dc_us = f[e].warp_us = 0;
+    }
+    if (n > 1 && vpc->num_threads > 1 && vp_warp_threads(vpc) == 1) {
+        vp_parallel_pool(vpc, n < vpc->num_threads ? n : vpc->num_threads,
+                         finish_part, f);
+        for (e = 0; e < n; e++) {
+            if (f[e].dc_us > dmax)
+                dmax = f[e].dc_us;
+            *warp_us[e] += f[e].warp_us;
+        }
+        vpc->timer_us[VPTIMER_DEPTHCUE] += dmax;
+        vpc->timer_us[VPTIMER_WARP] += vp_now_us() - t0 - dmax;
+        return;
+    }
+    for (e = 0; e < n; e++) {
+        long long t1;
+        if (dc)
+            vp_depth_cue_apply(vpc, v[e], ib[e]);
+        t1 = vp_now_us();
+        vpc->timer_us[VPTIMER_DEPTHCUE] += t1 - t0;
+        vp_warp(vpc, v[e], ib[e], img[e]);
+        t0 = vp_now_us();
+        vpc->timer_us[VPTIMER_WARP] += t0 - t1;
+        *warp_us[e] += t0 - t1;
+    }
 }
 
 vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
@@ -279,6 +339,11 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
         vpc->timer_us[VPTIMER_COMPOSITE] += vp_now_us() - t1;
     }
     if (r == VP_OK) {
+        const vpView *fv[3];
+        vpIntImage *fib[3];
+        unsigned char *fimg[3];
+        long long *fwarp[3];
+        int n = 0;
         if (middle) {
             vpc->stereo_left_composites = st.t[0].composites;
             vpc->stereo_right_composites = st.t[1].composites;
@@ -288,11 +353,18 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             vpc->stereo_left_composites = ka.composites;
             vpc->stereo_right_composites = st.t[0].composites;
             vpc->stereo_segment_composites = st.t[0].composites;
-            finish_image(vpc, &vrend, rib, left_image,
-                         &vpc->stereo_left_warp_us);
+            fv[n] = &vrend;
+            fib[n] = rib;
+            fimg[n] = left_image;
+            fwarp[n++] = &vpc->stereo_left_warp_us;
         }
-        for (e = 0; e < ntargets; e++)
-            finish_image(vpc, &st.t[e].v, tib[e], timg[e], twarp[e]);
+        for (e = 0; e < ntargets; e++) {
+            fv[n] = &st.t[e].v;
+            fib[n] = tib[e];
+            fimg[n] = timg[e];
+            fwarp[n++] = twarp[e];
+        }
+        finish_images(vpc, n, fv, fib, fimg, fwarp);
     }
     vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
     return r;

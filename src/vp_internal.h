@@ -441,9 +441,14 @@ vpResult vp_depth_cue_table(vpContext *vpc, int needed);
 /* Composite the classified volume into ib for view v. */
 vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
                       vpIntImage *ib);
-/* Warp ib through v->warp into image (layout of vpSetImage). */
+/* Warp ib through v->warp into image (layout of vpSetImage), on
+ * vp_warp_threads(vpc) threads, or on n (vp_warp_n; 1: this thread
+ * only, without the pool, so it may run inside a pool's part). */
 void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image);
+void vp_warp_n(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+               unsigned char *image, int n);
+int vp_warp_threads(const vpContext *vpc);
 /* The pixels of intermediate row r that can hold anything: [*lo, *hi]
  * (*lo = W for an empty row), found by a word-wise scan. */
 void vp_row_extent(const float *r, int W, int PS, int *lo, int *hi);
@@ -463,6 +468,12 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
                         long long *warp_us);
 void vp_clear_ibuf(vpIntImage *ib);
 void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
+/* vp_depth_cue_pixels in two steps: the table (the only write to the
+ * context; VPERROR_NO_MEMORY), then the pixels (reads only). */
+vpResult vp_depth_cue_prepare(vpContext *vpc, const vpView *v,
+                              const vpIntImage *ib);
+void vp_depth_cue_apply(const vpContext *vpc, const vpView *v,
+                        vpIntImage *ib);
 int vp_pixel_bytes(int pixel_type);
 
 /* ---- raycast.c ---- */

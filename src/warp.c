@@ -809,15 +809,39 @@ static void find_live(warp_job *j, int **buf)
     j->rgt = rgt + 1;
 }
 
+/* A thread's band must pay for waking it (some 5-15 microseconds) and
+ * for reading intermediate rows that the other threads composited into
+ * their own caches: at 256 x 256 (64K pixels) two threads warped in
+ * 0.095-0.103 ms against 0.070-0.072 on one, at 512 x 512 in 0.15-0.19
+ * against 0.21 (bench_warp), so a band is at least 64K output pixels. */
+int vp_warp_threads(const vpContext *vpc)
+{
+    const int64_t px = (int64_t)vpc->image_width * vpc->image_height;
+    int n = vpc->num_threads;
+    if ((int64_t)n * 65536 > px)
+        n = (int)(px / 65536);
+    if (n > vpc->image_height)
+        n = vpc->image_height;
+    if (n < 1)
+        n = 1;
+    return n;
+}
+
 void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image)
+{
+    vp_warp_n(vpc, v, ib, image, vp_warp_threads(vpc));
+}
+
+void vp_warp_n(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+               unsigned char *image, int n)
 {
     /* the reference's positions and steps, the same expressions */
     const double a = v->warp[0][0], b = v->warp[0][1], c = v->warp[0][2];
     const double d = v->warp[1][0], e = v->warp[1][1], f = v->warp[1][2];
     const double det = a * e - b * d;
     warp_job j;
-    int *buf, n;
+    int *buf;
 
     j.pix = ib->pix;
     j.W = ib->width;
@@ -838,19 +862,9 @@ void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
     if (j.ow <= 0 || j.oh <= 0)
         return;
     find_live(&j, &buf);
-    /* A thread's band must pay for waking it (some 5-15 microseconds)
-     * and for reading intermediate rows that the other threads composited
-     * into their own caches: at 256 x 256 (64K pixels) two threads warped
-     * in 0.095-0.103 ms against 0.070-0.072 on one, at 512 x 512 in
-     * 0.15-0.19 against 0.21 (bench_warp), so a band is at least 64K
-     * output pixels. */
-    n = vpc->num_threads;
-    if ((int64_t)n * 65536 > (int64_t)j.ow * j.oh)
-        n = (int)((int64_t)j.ow * j.oh / 65536);
-    if (n > j.oh)
-        n = j.oh;
-    if (n < 1)
-        n = 1;
-    vp_parallel_pool(vpc, n, warp_band, &j);
+    if (n > 1)
+        vp_parallel_pool((vpContext *)vpc, n, warp_band, &j);
+    else
+        warp_band(&j, 0, 1);
     vp_free(NULL, buf);
 }

@@ -239,6 +239,37 @@ static void test_threads_bit_identical(void **state)
     assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
 }
 
+/* Each eye's warp time, and the timers, on one thread (the warps one
+ * after the other: the timer is their sum) and on two (the eyes warped
+ * at once, each on a thread: each still has its own time). */
+static void test_threads_warp_timers(void **state)
+{
+    vpContext *vpc;
+    int m, t;
+    (void)state;
+    NEED_BRAIN();
+    vpc = brain->vpc;
+    assert_int_equal(tu_brain_set_model(brain, 30), VP_OK);
+    for (t = 1; t <= 2; t++)
+        for (m = 1; m < 3; m++) {
+            int l = -1, r = -1, w = -1, dc = -1;
+            assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, t), VP_OK);
+            assert_int_equal(vpClearTimer(vpc, VPTIMER_WARP), VP_OK);
+            assert_int_equal(vpClearTimer(vpc, VPTIMER_DEPTHCUE), VP_OK);
+            stereo(modes[m], VP_REPROJECT_NEAREST, 1.0);
+            assert_int_equal(vpGeti(vpc, VP_STEREO_LEFT_WARP_TIME, &l),
+                             VP_OK);
+            assert_int_equal(vpGeti(vpc, VP_STEREO_RIGHT_WARP_TIME, &r),
+                             VP_OK);
+            assert_int_equal(vpGetTimer(vpc, VPTIMER_WARP, &w), VP_OK);
+            assert_int_equal(vpGetTimer(vpc, VPTIMER_DEPTHCUE, &dc), VP_OK);
+            assert_true(l > 0 && r > 0 && w > 0 && dc >= 0);
+            if (t == 1)
+                assert_int_equal(w, l + r);
+        }
+    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+}
+
 static void test_quality_against_separate(void **state)
 {
     (void)state;
@@ -423,6 +454,7 @@ int main(void)
         cmocka_unit_test(test_angle_zero_identical),
         cmocka_unit_test(test_exact_eyes_bit_identical),
         cmocka_unit_test(test_threads_bit_identical),
+        cmocka_unit_test(test_threads_warp_timers),
         cmocka_unit_test(test_quality_against_separate),
         cmocka_unit_test(test_quality_translucent),
         cmocka_unit_test(test_reprojection_beats_copy),
