@@ -487,7 +487,7 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
      * earlier slices: all meet here first.  Every thread takes the same
      * decisions slice by slice, so all reach the barrier together. */
     if (remap && st->barrier != NULL)
-        pthread_barrier_wait(st->barrier);
+        vp_barrier_wait(st->barrier);
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         t->rowoff = st->linear ? t->dsv : t->nv;
@@ -946,7 +946,7 @@ static void stereo_finish(vpStereoTargets *st)
 typedef struct {
     vpKArgs ka[VP_MAX_THREADS];
     vpStereoTargets st[VP_MAX_THREADS];
-    pthread_barrier_t barrier;
+    vpBarrier barrier;
     vpKernel kernel;
 } vpStereoBands;
 
@@ -972,7 +972,7 @@ static int stereo_bands(vpContext *vpc, vpKArgs *ka, vpKernel kernel, int n)
     int i, e, r, ok;
     if (b == NULL)
         return -2;
-    if (pthread_barrier_init(&b->barrier, NULL, (unsigned)n) != 0) {
+    if (vp_barrier_init(&b->barrier, n) != 0) {
         vp_free(vpc, b);
         return -1;
     }
@@ -1002,7 +1002,7 @@ static int stereo_bands(vpContext *vpc, vpKArgs *ka, vpKernel kernel, int n)
             for (e = 0; e < st->count; e++)
                 st->t[e].composites += b->st[i].t[e].composites;
         }
-    pthread_barrier_destroy(&b->barrier);
+    vp_barrier_destroy(&b->barrier);
     vp_free(vpc, b);
     return ok ? 0 : -1;
 }

@@ -124,6 +124,60 @@ void vp_parallel(int count, vpTaskFunc fn, void *arg)
         fn(arg, i, count);
 }
 
+/* ---- a barrier that polls before it sleeps ---- */
+
+/* The stereo bands meet at a barrier each time a target's row offset
+ * changes: up to 61 times a pair (LEFT+LINEAR, brainsmall yaw 300), and
+ * the bands arrive microseconds apart.  pthread_barrier_wait puts the
+ * first one to sleep, and waking it cost more than the bands saved: on
+ * 2 threads both waited 550-600 us of a 1.34 ms pass, slower than one
+ * thread.  This one polls, as the pool does, for at most VP_SPIN_US,
+ * taking its mutex at every poll so that a thread checker sees every
+ * access ordered; then it sleeps on its condition. */
+int vp_barrier_init(vpBarrier *b, int count)
+{
+    if (pthread_mutex_init(&b->mu, NULL) != 0)
+        return -1;
+    if (pthread_cond_init(&b->cv, NULL) != 0) {
+        pthread_mutex_destroy(&b->mu);
+        return -1;
+    }
+    b->count = count;
+    b->arrived = 0;
+    b->gen = 0;
+    return 0;
+}
+
+void vp_barrier_wait(vpBarrier *b)
+{
+    unsigned long g;
+    long long t0;
+    pthread_mutex_lock(&b->mu);
+    g = b->gen;
+    if (++b->arrived == b->count) {
+        b->arrived = 0;
+        b->gen++;
+        pthread_cond_broadcast(&b->cv);
+        pthread_mutex_unlock(&b->mu);
+        return;
+    }
+    t0 = vp_now_us();
+    while (b->gen == g && vp_now_us() - t0 < VP_SPIN_US) {
+        pthread_mutex_unlock(&b->mu);
+        spin_pause();
+        pthread_mutex_lock(&b->mu);
+    }
+    while (b->gen == g)
+        pthread_cond_wait(&b->cv, &b->mu);
+    pthread_mutex_unlock(&b->mu);
+}
+
+void vp_barrier_destroy(vpBarrier *b)
+{
+    pthread_cond_destroy(&b->cv);
+    pthread_mutex_destroy(&b->mu);
+}
+
 /* ---- the context's own threads ---- */
 
 typedef struct {

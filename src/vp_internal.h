@@ -8,6 +8,7 @@
 #ifndef VP_INTERNAL_H
 #define VP_INTERNAL_H
 
+#include <pthread.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -420,7 +421,7 @@ typedef struct {
 } vpEyeTarget;
 
 struct vpStereoTargets {
-    void *barrier;              /* threads: pthread_barrier_t of the bands,
+    void *barrier;              /* threads: the vpBarrier of the bands,
                                    met when a target row offset changes */
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
@@ -499,6 +500,17 @@ void vp_parallel_pool(vpContext *vpc, int count, vpTaskFunc fn, void *arg);
 int vp_parallel_pool_all(vpContext *vpc, int count, vpTaskFunc fn,
                          void *arg);
 void vp_pool_destroy(vpContext *vpc);
+/* A barrier for count threads that polls (for at most VP_SPIN_US, under
+ * its mutex) before it sleeps.  vp_barrier_init returns 0 or -1. */
+typedef struct {
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    int count, arrived;
+    unsigned long gen;
+} vpBarrier;
+int vp_barrier_init(vpBarrier *b, int count);
+void vp_barrier_wait(vpBarrier *b);
+void vp_barrier_destroy(vpBarrier *b);
 
 /* ---- sizes, progress, the normals kernel (volume.c, normals.c) ---- */
 /* a * b and a + b, saturating at SIZE_MAX: a size that does not fit
