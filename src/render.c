@@ -196,12 +196,11 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
     return VP_OK;
 }
 
-vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
-                        vpIntImage *ib, unsigned char *image,
-                        long long *warp_us)
+vpResult vp_render_composite(vpContext *vpc, const vpView *v,
+                             const vpRLE *rle, vpIntImage *ib)
 {
     vpResult r;
-    long long t0, t1, t2;
+    long long t0, t1;
 
     r = vp_ibuf_reserve(vpc, ib, v->int_width, v->int_height,
                         vpc->color_channels);
@@ -212,8 +211,20 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
     t1 = vp_now_us();
     vpc->timer_us[VPTIMER_CLEAR] += t1 - t0;
     r = vp_composite(vpc, v, rle, ib);
-    if (r != VP_OK)
+    vpc->timer_us[VPTIMER_COMPOSITE] += vp_now_us() - t0;
+    return r;
+}
+
+vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
+                        vpIntImage *ib, unsigned char *image,
+                        long long *warp_us)
+{
+    vpResult r;
+    long long t0, t2;
+
+    if ((r = vp_render_composite(vpc, v, rle, ib)) != VP_OK)
         return r;
+    t0 = vp_now_us();
     if (vpc->dc_enable)
         vp_depth_cue_pixels(vpc, v, ib);
     t2 = vp_now_us();

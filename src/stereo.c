@@ -31,6 +31,79 @@ static void eye_view(const vpContext *vpc, double degrees, vpMatrix4 vm)
     vp_screen_matrix(vpc, view, vm);
 }
 
+/* One eye's depth cue and warp, for finish_images. */
+typedef struct {
+    const vpContext *vpc;
+    const vpView *v;
+    vpIntImage *ib;
+    unsigned char *image;
+    int dc;                     /* depth-cue first (its table is made) */
+    long long dc_us, warp_us;
+} vpFinish;
+
+static void finish_part(void *arg, int index, int count)
+{
+    vpFinish *f = (vpFinish *)arg + index;
+    long long t0 = vp_now_us(), t1;
+    (void)count;
+    if (f->dc)
+        vp_depth_cue_apply(f->vpc, f->v, f->ib);
+    t1 = vp_now_us();
+    vp_warp_n(f->vpc, f->v, f->ib, f->image, 1);
+    f->dc_us = t1 - t0;
+    f->warp_us = vp_now_us() - t1;
+}
+
+/* Depth cue and warp the n (1 to 3) intermediate images ib[e] of views
+ * v[e] into images img[e], adding each warp's microseconds to *warp_us[e].
+ * The eyes are independent: with threads, and an image too small for a
+ * warp to be split (vp_warp_threads), the eyes take a thread each, and
+ * VPTIMER_DEPTHCUE / VPTIMER_WARP get the wall-clock time of the
+ * longest depth cue and the rest of the section. */
+static void finish_images(vpContext *vpc, int n, const vpView *const *v,
+                          vpIntImage *const *ib, unsigned char *const *img,
+                          long long *const *warp_us)
+{
+    vpFinish f[3];
+    int e, dc = vpc->dc_enable;
+    long long t0 = vp_now_us(), dmax = 0;
+    /* the table is shared context state: made before any thread reads */
+    for (e = 0; e < n && dc; e++)
+        if (vp_depth_cue_prepare(vpc, v[e], ib[e]) != VP_OK)
+            dc = 0;
+    for (e = 0; e < n; e++) {
+        f[e].vpc = vpc;
+        f[e].v = v[e];
+        f[e].ib = ib[e];
+        f[e].image = img[e];
+        f[e].dc = dc;
+        f[e].dc_us = f[e].warp_us = 0;
+    }
+    if (n > 1 && vpc->num_threads > 1 && vp_warp_threads(vpc) == 1) {
+        vp_parallel_pool(vpc, n < vpc->num_threads ? n : vpc->num_threads,
+                         finish_part, f);
+        for (e = 0; e < n; e++) {
+            if (f[e].dc_us > dmax)
+                dmax = f[e].dc_us;
+            *warp_us[e] += f[e].warp_us;
+        }
+        vpc->timer_us[VPTIMER_DEPTHCUE] += dmax;
+        vpc->timer_us[VPTIMER_WARP] += vp_now_us() - t0 - dmax;
+        return;
+    }
+    for (e = 0; e < n; e++) {
+        long long t1;
+        if (dc)
+            vp_depth_cue_apply(vpc, v[e], ib[e]);
+        t1 = vp_now_us();
+        vpc->timer_us[VPTIMER_DEPTHCUE] += t1 - t0;
+        vp_warp(vpc, v[e], ib[e], img[e]);
+        t0 = vp_now_us();
+        vpc->timer_us[VPTIMER_WARP] += t0 - t1;
+        *warp_us[e] += t0 - t1;
+    }
+}
+
 /* Two exact, independent renders: the reference all modes compare to. */
 static vpResult render_separate(vpContext *vpc, const vpMatrix4 vml,
                                 const vpMatrix4 vmr, unsigned char *left,
@@ -46,16 +119,23 @@ static vpResult render_separate(vpContext *vpc, const vpMatrix4 vml,
     if ((r = vp_render_postcheck(vpc, &vl, left, &rl)) != VP_OK ||
         (r = vp_render_postcheck(vpc, &vr, right, &rr)) != VP_OK)
         return r;
-    if ((r = vp_render_view(vpc, &vl, rl, &vpc->ibuf, left,
-                            &vpc->stereo_left_warp_us)) != VP_OK)
-        return r;
     {
-        long long lc = vpc->stereo_left_composites;
-        if ((r = vp_render_view(vpc, &vr, rr, &vpc->ibuf_right, right,
-                                &vpc->stereo_right_warp_us)) != VP_OK)
+        /* both passes, then the eyes' depth cue and warps (at once, with
+         * threads: see finish_images) */
+        const vpView *fv[2] = { &vl, &vr };
+        vpIntImage *fib[2] = { &vpc->ibuf, &vpc->ibuf_right };
+        unsigned char *fimg[2] = { left, right };
+        long long *fwarp[2] = { &vpc->stereo_left_warp_us,
+                                &vpc->stereo_right_warp_us };
+        long long lc;
+        if ((r = vp_render_composite(vpc, &vl, rl, fib[0])) != VP_OK)
+            return r;
+        lc = vpc->stereo_left_composites;
+        if ((r = vp_render_composite(vpc, &vr, rr, fib[1])) != VP_OK)
             return r;
         vpc->stereo_right_composites = vpc->stereo_left_composites;
         vpc->stereo_left_composites = lc;
+        finish_images(vpc, 2, fv, fib, fimg, fwarp);
     }
     vpc->stereo_axis_policy =
         vl.axis == vr.axis ? VP_STEREO_SHARED_AXIS : VP_STEREO_FELL_BACK;
@@ -147,79 +227,6 @@ static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
         return vp_error(vpc, VPERROR_NO_MEMORY);
     t->nopen = 0;
     return VP_OK;
-}
-
-/* One eye's depth cue and warp, for finish_images. */
-typedef struct {
-    const vpContext *vpc;
-    const vpView *v;
-    vpIntImage *ib;
-    unsigned char *image;
-    int dc;                     /* depth-cue first (its table is made) */
-    long long dc_us, warp_us;
-} vpFinish;
-
-static void finish_part(void *arg, int index, int count)
-{
-    vpFinish *f = (vpFinish *)arg + index;
-    long long t0 = vp_now_us(), t1;
-    (void)count;
-    if (f->dc)
-        vp_depth_cue_apply(f->vpc, f->v, f->ib);
-    t1 = vp_now_us();
-    vp_warp_n(f->vpc, f->v, f->ib, f->image, 1);
-    f->dc_us = t1 - t0;
-    f->warp_us = vp_now_us() - t1;
-}
-
-/* Depth cue and warp the n (1 to 3) intermediate images ib[e] of views
- * v[e] into images img[e], adding each warp's microseconds to *warp_us[e].
- * The eyes are independent: with threads, and an image too small for a
- * warp to be split (vp_warp_threads), the eyes take a thread each, and
- * VPTIMER_DEPTHCUE / VPTIMER_WARP get the wall-clock time of the
- * longest depth cue and the rest of the section. */
-static void finish_images(vpContext *vpc, int n, const vpView *const *v,
-                          vpIntImage *const *ib, unsigned char *const *img,
-                          long long *const *warp_us)
-{
-    vpFinish f[3];
-    int e, dc = vpc->dc_enable;
-    long long t0 = vp_now_us(), dmax = 0;
-    /* the table is shared context state: made before any thread reads */
-    for (e = 0; e < n && dc; e++)
-        if (vp_depth_cue_prepare(vpc, v[e], ib[e]) != VP_OK)
-            dc = 0;
-    for (e = 0; e < n; e++) {
-        f[e].vpc = vpc;
-        f[e].v = v[e];
-        f[e].ib = ib[e];
-        f[e].image = img[e];
-        f[e].dc = dc;
-        f[e].dc_us = f[e].warp_us = 0;
-    }
-    if (n > 1 && vpc->num_threads > 1 && vp_warp_threads(vpc) == 1) {
-        vp_parallel_pool(vpc, n < vpc->num_threads ? n : vpc->num_threads,
-                         finish_part, f);
-        for (e = 0; e < n; e++) {
-            if (f[e].dc_us > dmax)
-                dmax = f[e].dc_us;
-            *warp_us[e] += f[e].warp_us;
-        }
-        vpc->timer_us[VPTIMER_DEPTHCUE] += dmax;
-        vpc->timer_us[VPTIMER_WARP] += vp_now_us() - t0 - dmax;
-        return;
-    }
-    for (e = 0; e < n; e++) {
-        long long t1;
-        if (dc)
-            vp_depth_cue_apply(vpc, v[e], ib[e]);
-        t1 = vp_now_us();
-        vpc->timer_us[VPTIMER_DEPTHCUE] += t1 - t0;
-        vp_warp(vpc, v[e], ib[e], img[e]);
-        t0 = vp_now_us();
-        vpc->timer_us[VPTIMER_WARP] += t0 - t1;
-        *warp_us[e] += t0 - t1;
-    }
 }
 
 vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,

@@ -467,6 +467,9 @@ vpResult vp_render_postcheck(vpContext *vpc, const vpView *v,
 vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
                         vpIntImage *ib, unsigned char *image,
                         long long *warp_us);
+/* Its first part: reserve and clear ib, and composite. */
+vpResult vp_render_composite(vpContext *vpc, const vpView *v,
+                             const vpRLE *rle, vpIntImage *ib);
 void vp_clear_ibuf(vpIntImage *ib);
 void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
 /* vp_depth_cue_pixels in two steps: the table (the only write to the
