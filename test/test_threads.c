@@ -115,6 +115,58 @@ static void test_all_at_once(void **state)
     vpDestroyContext(vpc);
 }
 
+/* vp_barrier: in every round each part writes its slot, meets the
+ * others, and must then see every slot of that round; a round where one
+ * part dawdles past the barrier's polling (VP_SPIN_US) makes the others
+ * sleep on its condition instead. */
+#define BARRIER_ROUNDS 200
+typedef struct {
+    vpBarrier b;
+    int slot[NPARTS_MAX];
+    int bad;
+    pthread_mutex_t mu;
+} BarrierJob;
+
+static void barrier_part(void *arg, int index, int count)
+{
+    BarrierJob *j = arg;
+    int round, i;
+    for (round = 1; round <= BARRIER_ROUNDS; round++) {
+        if (round % 50 == index)
+            usleep(400);        /* longer than the polling */
+        j->slot[index] = round;
+        vp_barrier_wait(&j->b);
+        for (i = 0; i < count; i++)
+            if (j->slot[i] != round) {
+                pthread_mutex_lock(&j->mu);
+                j->bad++;
+                pthread_mutex_unlock(&j->mu);
+            }
+        vp_barrier_wait(&j->b);
+    }
+}
+
+static void test_barrier(void **state)
+{
+    vpContext *vpc = vpCreateContext();
+    (void)state;
+    assert_non_null(vpc);
+    for (int count = 2; count <= 3; count++) {
+        BarrierJob j;
+        memset(&j, 0, sizeof j);
+        assert_int_equal(pthread_mutex_init(&j.mu, NULL), 0);
+        assert_int_equal(vp_barrier_init(&j.b, count), 0);
+        assert_int_equal(vp_parallel_pool_all(vpc, count, barrier_part, &j),
+                         0);
+        assert_int_equal(j.bad, 0);
+        for (int i = 0; i < count; i++)
+            assert_int_equal(j.slot[i], BARRIER_ROUNDS);
+        vp_barrier_destroy(&j.b);
+        pthread_mutex_destroy(&j.mu);
+    }
+    vpDestroyContext(vpc);
+}
+
 /* The threads stay between calls, one per part beyond the first, are
  * not added to by later calls, and vpDestroyContext joins them. */
 static void test_threads_kept_and_joined(void **state)
@@ -562,6 +614,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parts_run_once),
         cmocka_unit_test(test_all_at_once),
+        cmocka_unit_test(test_barrier),
         cmocka_unit_test(test_threads_kept_and_joined),
         cmocka_unit_test(test_contexts_at_once),
         cmocka_unit_test(test_fork),
