@@ -340,7 +340,6 @@ static void KNAME(vpKArgs *ka)
                 if (tnz && bnz) { CHUNK_(1, 1) }
                 else if (tnz) { CHUNK_(1, 0) }
                 else { CHUNK_(0, 1) }
-                (void)q;
             }
             if (p == icount && have_prev) {
                 float cta = 0, ctc[KCH], cba = 0, cbc[KCH];

@@ -100,6 +100,7 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
     uint64_t *mask;
     uint32_t *base;
     size_t s;
+    vpResult r = VPERROR_BAD_VOLUME;
 
     if (rle->mask != NULL)
         return VP_OK;
@@ -107,8 +108,10 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
         return VPERROR_NO_MEMORY;
     mask = vp_calloc(vpc, (scans + 1) * nw * sizeof(*mask), "RLE masks");
     base = vp_calloc(vpc, (scans + 1) * nw * sizeof(*base), "RLE mask counts");
-    if (mask == NULL || base == NULL)
-        goto fail_mem;
+    if (mask == NULL || base == NULL) {
+        r = VPERROR_NO_MEMORY;
+        goto fail;
+    }
     for (s = 0; s < scans; s++) {
         const unsigned char *r = rle->runs + rle->scan_run[s];
         const unsigned char *end = rle->runs + rle->scan_run[s + 1];
@@ -116,10 +119,10 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
         size_t pos = 0, n = 0, w;
         unsigned nz = 0;
         if (rle->scan_run[s + 1] < rle->scan_run[s])
-            goto fail_bad;
+            goto fail;
         for (; r < end; r++, nz ^= 1) {
             if (*r > ilen - pos)
-                goto fail_bad;
+                goto fail;
             if (nz)
                 set_bits(m, pos, pos + *r);
             pos += *r;
@@ -129,20 +132,16 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
             n += vp_popcount64(m[w]);
         }
         if (pos != ilen || n != rle->scan_data[s + 1] - rle->scan_data[s])
-            goto fail_bad;
+            goto fail;
     }
     rle->mask = mask;
     rle->mask_base = base;
     rle->mask_words = nw;
     return VP_OK;
-fail_mem:
+fail:
     vp_free(vpc, mask);
     vp_free(vpc, base);
-    return VPERROR_NO_MEMORY;
-fail_bad:
-    vp_free(vpc, mask);
-    vp_free(vpc, base);
-    return VPERROR_BAD_VOLUME;
+    return r;
 }
 
 

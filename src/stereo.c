@@ -33,7 +33,7 @@ static void eye_view(const vpContext *vpc, double degrees, vpMatrix4 vm)
 
 /* One eye's depth cue and warp, for finish_images. */
 typedef struct {
-    const vpContext *vpc;
+    vpContext *vpc;             /* read only (the table is made) */
     const vpView *v;
     vpIntImage *ib;
     unsigned char *image;
@@ -54,7 +54,7 @@ static void finish_part(void *arg, int index, int count)
     f->warp_us = vp_now_us() - t1;
 }
 
-/* Depth cue and warp the n (1 to 3) intermediate images ib[e] of views
+/* Depth cue and warp the n (at most 2) intermediate images ib[e] of views
  * v[e] into images img[e], adding each warp's microseconds to *warp_us[e].
  * The eyes are independent: with threads, and an image too small for a
  * warp to be split (vp_warp_threads), the eyes take a thread each, and
@@ -64,7 +64,7 @@ static void finish_images(vpContext *vpc, int n, const vpView *const *v,
                           vpIntImage *const *ib, unsigned char *const *img,
                           long long *const *warp_us)
 {
-    vpFinish f[3];
+    vpFinish f[2];
     int e, dc = vpc->dc_enable;
     long long t0 = vp_now_us(), dmax = 0;
     /* the table is shared context state: made before any thread reads */
@@ -346,10 +346,12 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
         vpc->timer_us[VPTIMER_COMPOSITE] += vp_now_us() - t1;
     }
     if (r == VP_OK) {
-        const vpView *fv[3];
-        vpIntImage *fib[3];
-        unsigned char *fimg[3];
-        long long *fwarp[3];
+        /* the two output eyes: rendered and re-projected, or both
+         * re-projected from the middle eye */
+        const vpView *fv[2];
+        vpIntImage *fib[2];
+        unsigned char *fimg[2];
+        long long *fwarp[2];
         int n = 0;
         if (middle) {
             vpc->stereo_left_composites = st.t[0].composites;

@@ -39,6 +39,25 @@ static inline void spin_pause(void)
 #endif
 }
 
+/* With mu held: while waiting(obj, arg) holds, for at most VP_SPIN_US,
+ * lets go of mu for a pause and takes it again.  Returns with mu held;
+ * the caller then sleeps on its condition if need be.  (The pool's
+ * threads and the barrier below poll so.) */
+static void poll_while(pthread_mutex_t *mu,
+                       int (*waiting)(const void *, const unsigned long *),
+                       const void *obj, const unsigned long *arg)
+{
+    long long t0;
+    if (!waiting(obj, arg))
+        return;
+    t0 = vp_now_us();
+    do {
+        pthread_mutex_unlock(mu);
+        spin_pause();
+        pthread_mutex_lock(mu);
+    } while (waiting(obj, arg) && vp_now_us() - t0 < VP_SPIN_US);
+}
+
 /* vp_parallel_all's start gate: threads wait until all exist */
 typedef struct {
     pthread_mutex_t mu;
@@ -148,10 +167,16 @@ int vp_barrier_init(vpBarrier *b, int count)
     return 0;
 }
 
+/* (b->mu held) the others have not all arrived in generation *g */
+static int same_gen(const void *barrier, const unsigned long *g)
+{
+    const vpBarrier *b = barrier;
+    return b->gen == *g;
+}
+
 void vp_barrier_wait(vpBarrier *b)
 {
     unsigned long g;
-    long long t0;
     pthread_mutex_lock(&b->mu);
     g = b->gen;
     if (++b->arrived == b->count) {
@@ -161,12 +186,7 @@ void vp_barrier_wait(vpBarrier *b)
         pthread_mutex_unlock(&b->mu);
         return;
     }
-    t0 = vp_now_us();
-    while (b->gen == g && vp_now_us() - t0 < VP_SPIN_US) {
-        pthread_mutex_unlock(&b->mu);
-        spin_pause();
-        pthread_mutex_lock(&b->mu);
-    }
+    poll_while(&b->mu, same_gen, b, &g);
     while (b->gen == g)
         pthread_cond_wait(&b->cv, &b->mu);
     pthread_mutex_unlock(&b->mu);
@@ -200,34 +220,17 @@ struct vpPool {
 
 /* The conditions polled for (P->mu held): a worker waits for a task newer
  * than the one it has seen, the poster for the other parts. */
-static int no_task(const struct vpPool *P, const unsigned long *seen)
+static int no_task(const void *pool, const unsigned long *seen)
 {
+    const struct vpPool *P = pool;
     return !P->quit && P->gen == *seen;
 }
 
-static int parts_left(const struct vpPool *P, const unsigned long *unused)
+static int parts_left(const void *pool, const unsigned long *unused)
 {
+    const struct vpPool *P = pool;
     (void)unused;
     return P->remaining > 0;
-}
-
-/* With P->mu held: while waiting(P, arg) holds, for at most VP_SPIN_US,
- * lets go of the mutex for a pause and takes it again.  Returns with the
- * mutex held; the caller then sleeps on its condition if need be. */
-static void poll_while(struct vpPool *P,
-                       int (*waiting)(const struct vpPool *,
-                                      const unsigned long *),
-                       const unsigned long *arg)
-{
-    long long t0;
-    if (!waiting(P, arg))
-        return;
-    t0 = vp_now_us();
-    do {
-        pthread_mutex_unlock(&P->mu);
-        spin_pause();
-        pthread_mutex_lock(&P->mu);
-    } while (waiting(P, arg) && vp_now_us() - t0 < VP_SPIN_US);
 }
 
 static void *pool_worker(void *p)
@@ -237,7 +240,7 @@ static void *pool_worker(void *p)
     unsigned long seen = 0;
     pthread_mutex_lock(&P->mu);
     for (;;) {
-        poll_while(P, no_task, &seen);
+        poll_while(&P->mu, no_task, P, &seen);
         while (!P->quit && P->gen == seen)
             pthread_cond_wait(&P->work, &P->mu);
         if (P->quit)
@@ -326,7 +329,7 @@ static int pool_run(vpContext *vpc, int count, vpTaskFunc fn, void *arg)
     pthread_mutex_unlock(&P->mu);
     fn(arg, 0, count);
     pthread_mutex_lock(&P->mu);
-    poll_while(P, parts_left, NULL);
+    poll_while(&P->mu, parts_left, P, NULL);
     while (P->remaining > 0)
         pthread_cond_wait(&P->done, &P->mu);
     pthread_mutex_unlock(&P->mu);

@@ -421,7 +421,7 @@ typedef struct {
 } vpEyeTarget;
 
 struct vpStereoTargets {
-    void *barrier;              /* threads: the vpBarrier of the bands,
+    struct vpBarrier *barrier;  /* threads: the barrier of the bands,
                                    met when a target row offset changes */
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
@@ -447,7 +447,7 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
  * only, without the pool, so it may run inside a pool's part). */
 void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
              unsigned char *image);
-void vp_warp_n(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+void vp_warp_n(vpContext *vpc, const vpView *v, const vpIntImage *ib,
                unsigned char *image, int n);
 int vp_warp_threads(const vpContext *vpc);
 /* The pixels of intermediate row r that can hold anything: [*lo, *hi]
@@ -505,7 +505,7 @@ int vp_parallel_pool_all(vpContext *vpc, int count, vpTaskFunc fn,
 void vp_pool_destroy(vpContext *vpc);
 /* A barrier for count threads that polls (for at most VP_SPIN_US, under
  * its mutex) before it sleeps.  vp_barrier_init returns 0 or -1. */
-typedef struct {
+typedef struct vpBarrier {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     int count, arrived;

@@ -833,7 +833,7 @@ void vp_warp(vpContext *vpc, const vpView *v, const vpIntImage *ib,
     vp_warp_n(vpc, v, ib, image, vp_warp_threads(vpc));
 }
 
-void vp_warp_n(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
+void vp_warp_n(vpContext *vpc, const vpView *v, const vpIntImage *ib,
                unsigned char *image, int n)
 {
     /* the reference's positions and steps, the same expressions */
@@ -863,7 +863,7 @@ void vp_warp_n(const vpContext *vpc, const vpView *v, const vpIntImage *ib,
         return;
     find_live(&j, &buf);
     if (n > 1)
-        vp_parallel_pool((vpContext *)vpc, n, warp_band, &j);
+        vp_parallel_pool(vpc, n, warp_band, &j);
     else
         warp_band(&j, 0, 1);
     vp_free(NULL, buf);
