@@ -6,7 +6,7 @@
  * {1.0, 0.2} (density ramp {0,O,O}, VP_MIN_VOXEL_OPACITY 0.05*O, volume
  * reclassified), eye angles A in {1, 2} degrees and yaws {30, 45, 60, 130,
  * 200, 300}.  Timed: vpRenderStereo in SEPARATE, LEFT_EYE and MIDDLE_EYE
- * modes (NEAREST and LINEAR re-projection), and each eye alone with
+ * modes (NEAREST, LINEAR and SUBPIXEL re-projection), and each eye alone with
  * vpRenderClassifiedVolume (VIEW = Ry(+A/2) left, Ry(-A/2) right).  One
  * untimed pass warms up and gives the images and counters; then, -n times
  * (default 21), every configuration of an O is rendered once, in an order
@@ -50,7 +50,7 @@
 #define NANG 2
 #define NYAW 6
 #define NCFG (NANG * NYAW)
-#define NPAIR 5                 /* pair configurations */
+#define NPAIR 7                 /* pair configurations */
 #define NSLOT (NPAIR + 2)       /* ... and the two single-eye renders */
 #define S_LEFT NPAIR
 #define S_RIGHT (NPAIR + 1)
@@ -69,6 +69,8 @@ static const struct {
     { "LEFT+LIN", "L-L", VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR },
     { "MID+NEAR", "M-N", VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST },
     { "MID+LIN", "M-L", VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR },
+    { "LEFT+SUB", "L-S", VP_STEREO_LEFT_EYE, VP_REPROJECT_SUBPIXEL },
+    { "MID+SUB", "M-S", VP_STEREO_MIDDLE_EYE, VP_REPROJECT_SUBPIXEL },
 };
 
 /* The numbers reported for one (configuration, mode), in CSV order. */

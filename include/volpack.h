@@ -321,6 +321,9 @@ extern "C" {
 /* values of VP_STEREO_REPROJECTION */
 #define VP_REPROJECT_NEAREST        7010
 #define VP_REPROJECT_LINEAR         7011
+#define VP_REPROJECT_SUBPIXEL       7012  /* nearest, then each target
+                                            pixel moved by its samples'
+                                            sub-pixel offset */
 
 /* values reported by vpGeti(VP_STEREO_AXIS_POLICY) */
 #define VP_STEREO_SHARED_AXIS       7020  /* both eyes on one principal axis */

@@ -388,6 +388,14 @@ seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
             correct(t, &a, col, CH);
         px = t->ib->pix + ti * PS;
         tt = 1.0f - px[CH];
+        if (t->racc != NULL) {
+            /* the pixel's offset: the mean of its segments', weighted
+             * like their colours (by the opacity each adds) */
+            const size_t si = (size_t)(sg - t->seg) / (size_t)PS;
+            const float w = a * tt;
+            t->racc[2 * ti] += w * t->sres[2 * si];
+            t->racc[2 * ti + 1] += w * t->sres[2 * si + 1];
+        }
         for (c = 0; c < CH; c++)
             px[c] += col[c] * tt;
         px[CH] += a * tt;
@@ -467,8 +475,6 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             : 1.0f;
             continue;
         }
-        (void)ou;
-        (void)ov;
         nu = (int)floor(ou + 0.5);
         nv = (int)floor(ov + 0.5);
         if (!t->started || nu != t->nu || nv != t->nv) {
@@ -480,6 +486,8 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
             t->nv = nv;
             t->started = 1;
         }
+        t->ru = (float)(ou - nu);
+        t->rv = (float)(ov - nv);
     }
     /* Threads own bands of rendered rows and so of target rows, while the
      * row offset holds.  When it changes, a thread would start writing
@@ -667,6 +675,21 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
 #endif
 }
 
+/* The segment of pixel p of target t opens: list it, and with
+ * VP_REPROJECT_SUBPIXEL note this slice's sub-pixel offset, the segment's
+ * (its first sample is usually the one that counts most: an offset
+ * weighted over all its samples, measured, placed the images 0.3-1 dB
+ * worse, and costs a multiply-add per sample) */
+#define SEG_OPENS(t, p)                                                    \
+    do {                                                                   \
+        const uint32_t ix_ = (t)->rowbase + (uint32_t)(p);                 \
+        (t)->open[(t)->nopen++] = ix_;                                     \
+        if ((t)->sres != NULL) {                                           \
+            (t)->sres[2 * (size_t)ix_] = (t)->ru;                          \
+            (t)->sres[2 * (size_t)ix_ + 1] = (t)->rv;                      \
+        }                                                                  \
+    } while (0)
+
 /* Nearest: add one sample to the open segment of pixel p of target t,
  * whose segment row is srow (the left eye's one target keeps it in a
  * local of the row loop).  "over" into a per-segment accumulator: the
@@ -677,7 +700,7 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
         float *sg_ = (srow) + (size_t)(p) * PS;                            \
         float st_ = 1.0f - sg_[KCH];                                       \
         if (sg_[KCH] == 0.0f)   /* opens: aa_ > segmin >= 0 keeps it open */ \
-            (t)->open[(t)->nopen++] = (t)->rowbase + (uint32_t)(p);        \
+            SEG_OPENS(t, p);                                               \
         for (c_ = 0; c_ < KCH; c_++)                                       \
             sg_[c_] += cc_[c_] * st_;                                      \
         sg_[KCH] += aa_ * st_;                                             \
@@ -749,8 +772,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
                                                      sgoff),               \
                                      cc_[0], aa_, maxopf, &op_);           \
                     if (op_)                                               \
-                        st->t[0].open[st->t[0].nopen++] =                  \
-                            st->t[0].rowbase + (uint32_t)(p);              \
+                        SEG_OPENS(&st->t[0], (p));                         \
                     ncomp++;                                               \
                     if (full_)                                             \
                         lnk[p] = 1;                                        \
@@ -941,6 +963,105 @@ static void stereo_finish(vpStereoTargets *st)
         for (e = 0; e < st->count; e++)
             if (st->t[e].started)
                 stereo_flush(st, &st->t[e]);
+}
+
+/* VP_REPROJECT_SUBPIXEL.  A segment lands on the target pixel of the
+ * offset rounded to whole pixels, while its samples belong up to half a
+ * pixel away, by the remainder at their slices: the error zero-order
+ * re-projection cannot represent (below a quarter of a degree, nearest
+ * re-projection is no better than copying the rendered eye).  Each target
+ * pixel's content, which came from segments of mean remainder d = racc /
+ * opacity, belongs at q + d, so pixel q takes the image at q - d,
+ * bilinearly, from copies of the rows as they were before this pass (d
+ * is at most half a pixel: rows y-1, y and y+1).  The copies have an
+ * empty pixel at each end, and the row and column of the four taps are
+ * picked by index, not by branches on the signs of d (random from pixel
+ * to pixel).  A pixel nothing reached stays empty. */
+static inline __attribute__((always_inline)) void
+shift_body(vpIntImage *ib, float *racc, float *rows, const int CH)
+{
+    const int W = ib->width, H = ib->height;
+    const int PS = CH + 1;
+    const size_t rs = (size_t)W * PS, prs = rs + 2 * (size_t)PS;
+    float *sel[3];
+    int x, y, c;
+    if (W <= 0 || H <= 0)
+        return;
+    /* sel[0..2]: rows y-1, y, y+1 as they were, from the second pixel */
+    for (c = 0; c < 3; c++) {
+        sel[c] = rows + c * prs + PS;
+        memset(rows + c * prs, 0, prs * sizeof(float));
+    }
+    memcpy(sel[1], ib->pix, rs * sizeof(float));
+    if (H > 1)
+        memcpy(sel[2], ib->pix + rs, rs * sizeof(float));
+    for (y = 0; y < H; y++) {
+        float *const out = ib->pix + (size_t)y * rs;
+        float *const ra = racc + (size_t)y * W * 2;
+        const float *const cur = sel[1];
+        int lo, hi;
+        vp_row_extent(cur, W, PS, &lo, &hi);
+        for (x = lo; x <= hi; x++) {
+            const float A = cur[(size_t)x * PS + CH];
+            float du, dv, sx, sy, fx, fy, w0, w1, w2, w3, inv;
+            const float *r0, *r1;
+            int x0, y0;
+            if (!(A > 0.0f))
+                continue;
+            inv = 1.0f / A;
+            du = ra[2 * x] * inv;
+            dv = ra[2 * x + 1] * inv;
+            ra[2 * x] = ra[2 * x + 1] = 0.0f;   /* ready for the next render */
+            if (du == 0.0f && dv == 0.0f)
+                continue;           /* (angle 0: every pixel) */
+            /* at most half a pixel (NaN from absurd input: -1/2); written
+             * as maxss / minss operate, not as calls to fmaxf / fminf */
+            du = du > -0.5f ? du : -0.5f;
+            du = du < 0.5f ? du : 0.5f;
+            dv = dv > -0.5f ? dv : -0.5f;
+            dv = dv < 0.5f ? dv : 0.5f;
+            /* q - d lies in [x0, x0 + 1] x [y0, y0 + 1]; sx, sy > -1, so
+             * the truncation of s + 1 is floor(s) + 1 */
+            sx = (float)x - du;
+            sy = (float)y - dv;
+            x0 = (int)(sx + 1.0f) - 1;
+            y0 = (int)(sy + 1.0f) - 1;
+            fx = sx - (float)x0;
+            fy = sy - (float)y0;
+            r0 = sel[y0 - y + 1] + (ptrdiff_t)x0 * PS;
+            r1 = sel[y0 - y + 2] + (ptrdiff_t)x0 * PS;
+            w0 = (1.0f - fx) * (1.0f - fy);
+            w1 = fx * (1.0f - fy);
+            w2 = (1.0f - fx) * fy;
+            w3 = fx * fy;
+#if defined(__GNUC__)
+#pragma GCC unroll 4
+#endif
+            for (c = 0; c < PS; c++)
+                out[(size_t)x * PS + c] = w0 * r0[c] + w1 * r0[PS + c] +
+                                          w2 * r1[c] + w3 * r1[PS + c];
+        }
+        /* rotate: the next row's copy comes from rows not yet moved */
+        {
+            float *const t = sel[0];
+            sel[0] = sel[1];
+            sel[1] = sel[2];
+            sel[2] = t;
+            if (y + 2 < H)
+                memcpy(t, ib->pix + (size_t)(y + 2) * rs, rs * sizeof(float));
+            else
+                memset(t, 0, rs * sizeof(float));
+        }
+    }
+}
+
+/* with the channel count a constant, the per-pixel loops unroll */
+void vp_subpixel_shift(vpIntImage *ib, float *racc, float *rows)
+{
+    if (ib->channels == 1)
+        shift_body(ib, racc, rows, 1);
+    else
+        shift_body(ib, racc, rows, 3);
 }
 
 typedef struct {

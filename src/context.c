@@ -308,7 +308,8 @@ vpResult vpSeti(vpContext *vpc, int option, int value)
         vpc->stereo_mode = value;
         break;
     case VP_STEREO_REPROJECTION:
-        if (value != VP_REPROJECT_NEAREST && value != VP_REPROJECT_LINEAR)
+        if (value != VP_REPROJECT_NEAREST && value != VP_REPROJECT_LINEAR &&
+            value != VP_REPROJECT_SUBPIXEL)
             return vp_error(vpc, VPERROR_BAD_VALUE);
         vpc->stereo_reprojection = value;
         break;

@@ -212,12 +212,19 @@ static void *scratch(vpContext *vpc, int n, size_t bytes, int *fresh)
 /* Segment state of target e for a rendered image of w x h: the segments
  * and the list of open ones (each pixel opens at most once per flush).
  * The final flush of every render empties all segments, so the buffer
- * stays zero from one render to the next and needs no clearing. */
+ * stays zero from one render to the next and needs no clearing.  With
+ * VP_REPROJECT_SUBPIXEL also each segment's offset (written when it
+ * opens, before anything reads it) and, for the target image t->ib, the
+ * offset sums followed by vp_subpixel_shift's three rows.  The sums are
+ * zero between renders: a new buffer is, and the shift zeroes what it
+ * reads, which is every sum a render wrote (a pixel gets a sum only with
+ * opacity); a render that fails after compositing clears them. */
 static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
-                             int h, int nearest)
+                             int h, int nearest, int subpixel)
 {
     size_t seg = (size_t)w * h * (vpc->color_channels + 1) * sizeof(float);
     int fresh;
+    t->sres = t->racc = NULL;
     if (!nearest)
         return VP_OK;           /* linear re-projection keeps no segments */
     t->seg = scratch(vpc, 2 * e, seg, &fresh);
@@ -226,6 +233,17 @@ static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
     if (t->seg == NULL || t->open == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
     t->nopen = 0;
+    if (subpixel) {
+        const size_t tn = (size_t)t->ib->width * t->ib->height;
+        const size_t rows = 3 * ((size_t)t->ib->width + 2) *
+                            (vpc->color_channels + 1);
+        t->sres = scratch(vpc, 6 + e, (size_t)w * h * 2 * sizeof(float),
+                          &fresh);
+        t->racc = scratch(vpc, 8 + e, (2 * tn + rows) * sizeof(float),
+                          &fresh);
+        if (t->sres == NULL || t->racc == NULL)
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+    }
     return VP_OK;
 }
 
@@ -308,7 +326,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     if ((r = vp_render_postcheck(vpc, &vrend, left_image, &rle)) != VP_OK)
         return r;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
-    if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
+    if (vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
         for (e = 0; e < ntargets; e++)
             align_target(&vrend, &st.t[e].v,
                          surface_slice(&vrend, rle, VP_ALIGN_SHARE));
@@ -328,7 +346,8 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     for (e = 0; e < ntargets && r == VP_OK; e++) {
         st.t[e].ib = tib[e];
         r = target_alloc(vpc, e, &st.t[e], rib->width, rib->height,
-                         !st.linear);
+                         !st.linear,
+                         vpc->stereo_reprojection == VP_REPROJECT_SUBPIXEL);
     }
     if (r == VP_OK) {
         t1 = vp_now_us();
@@ -343,6 +362,16 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
         ka.direct = !middle;
         ka.st = &st;
         r = vp_composite_stereo(vpc, &ka);
+        for (e = 0; e < ntargets; e++) {
+            const size_t tn = (size_t)tib[e]->width * tib[e]->height;
+            if (st.t[e].racc == NULL)
+                continue;
+            if (r == VP_OK)
+                vp_subpixel_shift(tib[e], st.t[e].racc,
+                                  st.t[e].racc + 2 * tn);
+            else
+                memset(st.t[e].racc, 0, 2 * tn * sizeof(float));
+        }
         vpc->timer_us[VPTIMER_COMPOSITE] += vp_now_us() - t1;
     }
     if (r == VP_OK) {

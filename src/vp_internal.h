@@ -194,8 +194,10 @@ struct _vp_context {
     /* stereo scratch, kept between renders (fresh pages cost more than
      * clearing): segments and lists of open ones per target, and each
      * target's opacity-correction tables with the ratio they were built
-     * for (0: none yet), which rarely changes from one render to the next */
-#define VP_STEREO_NBUF 6
+     * for (0: none yet), which rarely changes from one render to the next;
+     * VP_REPROJECT_SUBPIXEL: per target, the segments' offsets and the
+     * target pixels' offset sums */
+#define VP_STEREO_NBUF 10
     void *stereo_buf[VP_STEREO_NBUF];
     size_t stereo_cap[VP_STEREO_NBUF];
     double stereo_corr_ratio[2];
@@ -418,6 +420,13 @@ typedef struct {
     uint32_t *tlnk;
     int qoff, pmin, pmax, cmin, cmax, rowoff;
     float *srow;                /* nearest: segments of the rendered row */
+    /* VP_REPROJECT_SUBPIXEL (both NULL otherwise): this slice's offset
+     * left over from the rounding to whole pixels (u, v), each segment's
+     * at the slice it opened (per rendered pixel), and per target pixel
+     * the sum of its segments' offsets weighted by the opacity each
+     * added; ru, rv are set in every nearest render */
+    float ru, rv;
+    float *sres, *racc;
 } vpEyeTarget;
 
 struct vpStereoTargets {
@@ -431,6 +440,11 @@ struct vpStereoTargets {
     vpEyeTarget t[2];
 };
 vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka);
+/* VP_REPROJECT_SUBPIXEL, after compositing: move every pixel of the
+ * target image ib by the mean offset in racc (2 floats per pixel, as
+ * vpEyeTarget's), zeroing racc as it goes (only pixels with opacity get
+ * sums); rows: scratch of 3 rows of ib, each 2 pixels longer. */
+void vp_subpixel_shift(vpIntImage *ib, float *racc, float *rows);
 void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
                    vpIntImage *ib, vpKArgs *ka);
 

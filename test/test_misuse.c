@@ -1081,6 +1081,8 @@ static void test_fields_options(void **state)
            VPERROR_BAD_VALUE);
     EXPECT(vpSeti(vpc, VP_STEREO_REPROJECTION, VP_REPROJECT_NEAREST - 1),
            VPERROR_BAD_VALUE);
+    EXPECT(vpSeti(vpc, VP_STEREO_REPROJECTION, VP_REPROJECT_SUBPIXEL + 1),
+           VPERROR_BAD_VALUE);
     EXPECT(vpSeti(vpc, VP_STEREO_REPROJECTION, INT_MAX), VPERROR_BAD_VALUE);
     EXPECT(vpSeti(vpc, VP_STEREO_AXIS_POLICY, VP_STEREO_FELL_BACK),
            VPERROR_BAD_OPTION);       /* read-only */

@@ -716,9 +716,110 @@ static void test_render_bad_runs(void **state)
     vpDestroyContext(s.vpc);
 }
 
+/* a float in [0, 1) from a 32-bit LCG, the same on every platform */
+static float rand01(unsigned *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return (float)(*s >> 8) / 16777216.0f;
+}
+
+/* vp_subpixel_shift (VP_REPROJECT_SUBPIXEL) against the definition,
+ * computed in double: a pixel of opacity A and offset sums racc takes
+ * the image before the pass at (x, y) - racc / A (each component clamped
+ * to half a pixel), bilinearly, with nothing outside the image; a pixel
+ * of opacity 0, or of offset 0, keeps its value bit for bit; the sums
+ * are zero afterwards.  Random images, offsets up to +-0.6 (the clamp),
+ * a border of empty pixels, 1 and 3 channels. */
+static void test_subpixel_shift(void **state)
+{
+    enum { W = 13, H = 9 };
+    static float pix[W * H * 4], orig[W * H * 4], racc[W * H * 2];
+    static float rows[3 * (W + 2) * 4];
+    unsigned seed = 12345u;
+    int ch, it, x, y, c;
+    (void)state;
+    for (ch = 1; ch <= 3; ch += 2)
+        for (it = 0; it < 20; it++) {
+            const int PS = ch + 1;
+            vpIntImage ib;
+            memset(&ib, 0, sizeof(ib));
+            ib.width = W;
+            ib.height = H;
+            ib.channels = ch;
+            ib.pix = pix;
+            for (y = 0; y < H; y++)
+                for (x = 0; x < W; x++) {
+                    const size_t i = (size_t)y * W + x;
+                    /* empty: the border rows and columns now and then,
+                     * and every seventh pixel */
+                    const int empty = (it % 2 && (x == 0 || y == H - 1)) ||
+                                      i % 7 == 3;
+                    const float A = empty ? 0.0f
+                                          : 0.05f + 0.95f * rand01(&seed);
+                    for (c = 0; c < ch; c++)
+                        pix[i * PS + c] = A * 255.0f * rand01(&seed);
+                    pix[i * PS + ch] = A;
+                    if (A > 0.0f && i % 5 != 1) {
+                        racc[2 * i] = A * (1.2f * rand01(&seed) - 0.6f);
+                        racc[2 * i + 1] =
+                            A * (1.2f * rand01(&seed) - 0.6f);
+                    } else {
+                        racc[2 * i] = racc[2 * i + 1] = 0.0f;
+                    }
+                }
+            memcpy(orig, pix, sizeof(pix));
+            {
+                static float ra0[W * H * 2];
+                memcpy(ra0, racc, sizeof(racc));
+                vp_subpixel_shift(&ib, racc, rows);
+                for (y = 0; y < H; y++)
+                    for (x = 0; x < W; x++) {
+                        const size_t i = (size_t)y * W + x;
+                        const double A = orig[i * PS + ch];
+                        double du, dv, sx, sy;
+                        int x0, y0, dx, dy;
+                        assert_true(racc[2 * i] == 0.0f &&
+                                    racc[2 * i + 1] == 0.0f);
+                        if (!(A > 0.0) ||
+                            (ra0[2 * i] == 0.0f && ra0[2 * i + 1] == 0.0f)) {
+                            assert_memory_equal(pix + i * PS, orig + i * PS,
+                                                PS * sizeof(float));
+                            continue;
+                        }
+                        du = fmin(fmax(ra0[2 * i] / A, -0.5), 0.5);
+                        dv = fmin(fmax(ra0[2 * i + 1] / A, -0.5), 0.5);
+                        sx = x - du;
+                        sy = y - dv;
+                        x0 = (int)floor(sx);
+                        y0 = (int)floor(sy);
+                        for (c = 0; c < PS; c++) {
+                            double v = 0.0;
+                            for (dy = 0; dy < 2; dy++)
+                                for (dx = 0; dx < 2; dx++) {
+                                    const int xx = x0 + dx, yy = y0 + dy;
+                                    const double w =
+                                        (dx ? sx - x0 : 1.0 - (sx - x0)) *
+                                        (dy ? sy - y0 : 1.0 - (sy - y0));
+                                    if (xx >= 0 && xx < W && yy >= 0 &&
+                                        yy < H)
+                                        v += w * orig[((size_t)yy * W + xx) *
+                                                      PS + c];
+                                }
+                            if (fabs(pix[i * PS + c] - v) >
+                                1e-5 * (1.0 + fabs(v)))
+                                fail_msg("ch %d it %d (%d,%d)[%d]: %.7g, "
+                                         "expected %.7g", ch, it, x, y, c,
+                                         pix[i * PS + c], v);
+                        }
+                    }
+            }
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_subpixel_shift),
         cmocka_unit_test(test_kernel_gray_one_material),
         cmocka_unit_test(test_kernel_rec4),
         cmocka_unit_test(test_kernel_gray_materials),

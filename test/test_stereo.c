@@ -68,7 +68,9 @@ static void mono_eye(double view_yaw, unsigned char *out)
 
 static const int modes[] = { VP_STEREO_SEPARATE, VP_STEREO_LEFT_EYE,
                              VP_STEREO_MIDDLE_EYE };
-static const int reprojs[] = { VP_REPROJECT_NEAREST, VP_REPROJECT_LINEAR };
+static const int reprojs[] = { VP_REPROJECT_NEAREST, VP_REPROJECT_LINEAR,
+                               VP_REPROJECT_SUBPIXEL };
+#define NREPROJ ((int)(sizeof(reprojs) / sizeof(reprojs[0])))
 
 /* Angle 0: the eyes coincide, so every mode must give the mono image. */
 static void test_angle_zero_identical(void **state)
@@ -80,7 +82,7 @@ static void test_angle_zero_identical(void **state)
         assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
         mono_eye(0.0, M);
         for (m = 0; m < 3; m++)
-            for (r = 0; r < 2; r++) {
+            for (r = 0; r < NREPROJ; r++) {
                 stereo(modes[m], reprojs[r], 0.0);
                 if (memcmp(L, M, N) != 0 || memcmp(R, M, N) != 0)
                     fail_msg("yaw %d mode %d reproj %d: L %zu R %zu px differ",
@@ -105,7 +107,7 @@ static void test_exact_eyes_bit_identical(void **state)
         stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, a);
         assert_memory_equal(L, L2, N);
         assert_memory_equal(R, R2, N);
-        for (r = 0; r < 2; r++) {
+        for (r = 0; r < NREPROJ; r++) {
             int pol;
             stereo(VP_STEREO_LEFT_EYE, reprojs[r], a);
             assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
@@ -123,17 +125,23 @@ static void test_exact_eyes_bit_identical(void **state)
  * whenever the eyes share a principal axis (and the render falls back to
  * separate renders where they do not).  NEAREST misplaces samples by up
  * to half an intermediate pixel: the bars below are measured (doc/stereo.md)
- * and must beat copying the left image into the right eye.
+ * and must beat copying the left image into the right eye.  SUBPIXEL
+ * moves each nearest target pixel by the sub-pixel offset its samples
+ * had: it must beat NEAREST by gain_sub dB in every eye at every yaw,
+ * and reach bar_sub (left eye's right image) and bar_msub (middle eye).
  */
 static void quality_pass(double opacity, double bar_nearest, double bar_bal,
-                         double max_cost)
+                         double max_cost, double bar_sub, double bar_msub,
+                         double gain_sub)
 {
     int y;
     double worst_n = INFINITY, worst_m = INFINITY, worst_bal = 0;
     double worst_bal_axis = 0;
     double worst_gain = INFINITY, worst_cost = 0;
+    double worst_s = INFINITY, worst_ms = INFINITY, worst_sgain = INFINITY;
+    double worst_sbal = 0;
     for (y = 0; y < NYAWS; y++) {
-        double pn, pml, pmr, pcopy, cost;
+        double pn, pml, pmr, pcopy, cost, ps, psml, psmr;
         int lc, rc, pol;
         assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
         stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1.0);
@@ -159,12 +167,28 @@ static void quality_pass(double opacity, double bar_nearest, double bar_bal,
         stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST, 1.0);
         pml = tu_psnr(L, L2, N);
         pmr = tu_psnr(R, R2, N);
+        stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_SUBPIXEL, 1.0);
+        assert_memory_equal(L, L2, N);
+        ps = tu_psnr(R, R2, N);
+        stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_SUBPIXEL, 1.0);
+        psml = tu_psnr(L, L2, N);
+        psmr = tu_psnr(R, R2, N);
         print_message("# O %.1f yaw %3d: copy %.2f nearest %.2f middle "
-                      "%.2f/%.2f dB; composites left %d right %d%s\n",
-                      opacity, yaws[y], pcopy, pn, pml, pmr, lc, rc,
+                      "%.2f/%.2f, subpixel %.2f middle %.2f/%.2f dB; "
+                      "composites left %d right %d%s\n",
+                      opacity, yaws[y], pcopy, pn, pml, pmr, ps, psml, psmr,
+                      lc, rc,
                       pol == VP_STEREO_FELL_BACK ? " (fell back)" : "");
         if (pol == VP_STEREO_FELL_BACK)
             continue;           /* two exact renders: nothing to measure */
+        if (ps < worst_s) worst_s = ps;
+        if (psml < worst_ms) worst_ms = psml;
+        if (psmr < worst_ms) worst_ms = psmr;
+        if (ps - pn < worst_sgain) worst_sgain = ps - pn;
+        if (psml - pml < worst_sgain) worst_sgain = psml - pml;
+        if (psmr - pmr < worst_sgain) worst_sgain = psmr - pmr;
+        if (yaws[y] % 90 != 0 && fabs(psml - psmr) > worst_sbal)
+            worst_sbal = fabs(psml - psmr);
         cost = (double)rc / lc;
         if (pn < worst_n) worst_n = pn;
         if (pml < worst_m) worst_m = pml;
@@ -182,8 +206,15 @@ static void quality_pass(double opacity, double bar_nearest, double bar_bal,
                   "copy %.2f dB, middle imbalance %.2f dB (axis-aligned "
                   "%.2f), right/left composites %.3f\n", opacity, worst_n,
                   worst_m, worst_gain, worst_bal, worst_bal_axis, worst_cost);
+    print_message("# O %.1f worst: subpixel %.2f middle %.2f dB, gain over "
+                  "nearest %.2f dB, middle imbalance %.2f dB\n", opacity,
+                  worst_s, worst_ms, worst_sgain, worst_sbal);
     assert_true(worst_n >= bar_nearest);
     assert_true(worst_m >= bar_nearest);
+    assert_true(worst_s >= bar_sub);
+    assert_true(worst_ms >= bar_msub);
+    assert_true(worst_sgain >= gain_sub);
+    assert_true(worst_sbal <= bar_bal);
     assert_true(worst_bal <= bar_bal);
     assert_true(worst_bal_axis <= 3.5);
     /* the re-projected eye costs a fraction of the rendered one */
@@ -206,7 +237,7 @@ static void test_threads_bit_identical(void **state)
         assert_int_equal(tu_brain_set_model(brain, tyaws[y]), VP_OK);
         for (a = 0; a < 2; a++)
             for (m = 1; m < 3; m++)
-                for (r = 0; r < 2; r++) {
+                for (r = 0; r < NREPROJ; r++) {
                     int lc, rc, lc2, rc2;
                     assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
                     stereo(modes[m], reprojs[r], angles[a]);
@@ -276,7 +307,7 @@ static void test_quality_against_separate(void **state)
     NEED_BRAIN();
     /* measured: nearest 35.51, middle 37.83 dB worst; off-axis middle
      * imbalance 0.43 dB (yaw 0: 2.95); right/left composites 0.36 */
-    quality_pass(1.0, 35.0, 1.0, 0.40);
+    quality_pass(1.0, 35.0, 1.0, 0.40, 37.0, 39.5, 0.5);
 }
 
 static void test_quality_translucent(void **state)
@@ -287,7 +318,7 @@ static void test_quality_translucent(void **state)
     assert_int_equal(tu_brain_create(0.2, NULL, &brain), VP_OK);
     /* measured: nearest 43.08, middle 43.67 dB worst; off-axis middle
      * imbalance 0.37 dB (yaw 0: 1.38) */
-    quality_pass(0.2, 42.5, 1.0, 0.15);
+    quality_pass(0.2, 42.5, 1.0, 0.15, 44.0, 45.0, 0.5);
     tu_brain_free(brain);
     brain = opaque;
 }
@@ -320,6 +351,84 @@ static void test_reprojection_beats_copy(void **state)
     }
 }
 
+/* Sub-pixel re-projection of a colour (3-channel) scene: brainsmall with
+ * a 3-channel lookup shader and an RGB image.  Angle 0 gives the mono
+ * image in both eyes; at 1 degree the left eye is the separate render's,
+ * both modes' re-projected eyes beat nearest, and 2 threads give the
+ * bytes of 1. */
+static void test_subpixel_rgb(void **state)
+{
+    enum { NC = 3 * N };
+    static float rgb_table[(VP_NORM_MAX + 1) * 3];
+    static unsigned char img[NC], l[NC], r[NC], l2[NC], r2[NC], l3[NC],
+        r3[NC];
+    static const int tyaws[] = { 30, 300 };
+    vpContext *vpc;
+    int y, m;
+    (void)state;
+    NEED_BRAIN();
+    vpc = brain->vpc;
+    assert_int_equal(vpSetLookupShader(vpc, 3, 1, 0, rgb_table,
+                                       sizeof(rgb_table), 0, NULL, 0), VP_OK);
+    assert_int_equal(vpSetImage(vpc, img, TU_IMAGE_SIZE, TU_IMAGE_SIZE,
+                                3 * TU_IMAGE_SIZE, VP_RGB), VP_OK);
+    for (y = 0; y < 2; y++) {
+        assert_int_equal(tu_brain_set_model(brain, tyaws[y]), VP_OK);
+        assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+        assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                VP_REPROJECT_SUBPIXEL), VP_OK);
+        for (m = 1; m < 3; m++) {
+            assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, modes[m]), VP_OK);
+            assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, 0.0), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, l, r), VP_OK);
+            assert_memory_equal(l, img, NC);
+            assert_memory_equal(r, img, NC);
+        }
+        assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, 1.0), VP_OK);
+        assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE),
+                         VP_OK);
+        assert_int_equal(vpRenderStereo(vpc, l2, r2), VP_OK);
+        for (m = 1; m < 3; m++) {
+            double pn_l, pn_r, ps_l, ps_r;
+            assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, modes[m]), VP_OK);
+            assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                    VP_REPROJECT_NEAREST), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, l, r), VP_OK);
+            pn_l = tu_psnr(l, l2, NC);
+            pn_r = tu_psnr(r, r2, NC);
+            assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                    VP_REPROJECT_SUBPIXEL), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, l, r), VP_OK);
+            ps_l = tu_psnr(l, l2, NC);
+            ps_r = tu_psnr(r, r2, NC);
+            print_message("# RGB yaw %d mode %d: nearest %.2f/%.2f subpixel "
+                          "%.2f/%.2f dB\n", tyaws[y], modes[m], pn_l, pn_r,
+                          ps_l, ps_r);
+            if (modes[m] == VP_STEREO_LEFT_EYE)
+                assert_memory_equal(l, l2, NC);
+            else
+                assert_true(ps_l >= pn_l + 0.5);
+            assert_true(ps_r >= pn_r + 0.5);
+            assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 2), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, l3, r3), VP_OK);
+            assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+            assert_memory_equal(l3, l, NC);
+            assert_memory_equal(r3, r, NC);
+        }
+    }
+    /* back to the grey reference scene */
+    assert_int_equal(vpSetLookupShader(vpc, 1, 1, 0, brain->shade_table,
+                                       sizeof(brain->shade_table), 0, NULL,
+                                       0), VP_OK);
+    assert_int_equal(vpSetImage(vpc, brain->image, TU_IMAGE_SIZE,
+                                TU_IMAGE_SIZE, TU_IMAGE_SIZE, VP_LUMINANCE),
+                     VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                            VP_REPROJECT_NEAREST), VP_OK);
+    assert_int_equal(tu_brain_set_model(brain, 0), VP_OK);
+}
+
 /* Extremes: the largest angle, a tiny one, full opacity. */
 static void test_extremes(void **state)
 {
@@ -335,7 +444,7 @@ static void test_extremes(void **state)
         memcpy(L2, L, N);
         memcpy(R2, R, N);
         for (m = 1; m < 3; m++)
-            for (r = 0; r < 2; r++) {
+            for (r = 0; r < NREPROJ; r++) {
                 /* 1e-6 degrees apart the re-projection is (nearly) exact */
                 stereo(modes[m], reprojs[r], 1e-6);
                 assert_true(tu_psnr(L, L2, N) >= 60.0);
@@ -459,6 +568,7 @@ int main(void)
         cmocka_unit_test(test_quality_translucent),
         cmocka_unit_test(test_reprojection_beats_copy),
         cmocka_unit_test(test_extremes),
+        cmocka_unit_test(test_subpixel_rgb),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

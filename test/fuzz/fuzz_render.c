@@ -225,7 +225,7 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     FZ_CALL(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE +
                                             fz_int(&in, 0, 2)));
     FZ_CALL(vpSeti(vpc, VP_STEREO_REPROJECTION, VP_REPROJECT_NEAREST +
-                                                    fz_int(&in, 0, 1)));
+                                                    fz_int(&in, 0, 2)));
     FZ_CALL(vpEnable(vpc, VP_VIEW_X_AXIS + fz_int(&in, 0, 2),
                      (int)(fz_byte(&in) & 7) != 0));
     FZ_CALL(vpSeti(vpc, VP_INT_WIDTH_HINT, fz_int(&in, 0, 64)));
