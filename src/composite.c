@@ -1034,6 +1034,19 @@ shift_body(vpIntImage *ib, float *racc, float *rows, const int CH)
             w1 = fx * (1.0f - fy);
             w2 = (1.0f - fx) * fy;
             w3 = fx * fy;
+#if defined(__SSE2__)
+            if (CH == 1) {
+                /* grey: each row's two taps are four adjacent floats */
+                const __m128 s0 = _mm_mul_ps(_mm_loadu_ps(r0),
+                                             _mm_setr_ps(w0, w0, w1, w1));
+                const __m128 s1 = _mm_mul_ps(_mm_loadu_ps(r1),
+                                             _mm_setr_ps(w2, w2, w3, w3));
+                __m128 s = _mm_add_ps(s0, s1);
+                s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+                _mm_storel_pi((__m64 *)(void *)(out + (size_t)x * 2), s);
+                continue;
+            }
+#endif
 #if defined(__GNUC__)
 #pragma GCC unroll 4
 #endif
