@@ -57,6 +57,23 @@ static int thread_count(void)
     return n;
 }
 
+/* thread_count() once it has come down to want, or after 5 s.  A joined
+ * thread's task can still be listed for a moment: pthread_join returns
+ * when the kernel clears the thread's id, on its way out, and under
+ * valgrind the rest of the exit takes longer (the helgrind run of CI saw
+ * one thread too many right after vpDestroyContext).  A test's base
+ * count is taken settled too (want 1: the test program's own thread),
+ * lest a thread of the test before it still be listed. */
+static int thread_count_settled(int want)
+{
+    int n = thread_count();
+    for (int i = 0; i < 5000 && n > want; i++) {
+        usleep(1000);
+        n = thread_count();
+    }
+    return n;
+}
+
 static void check_ran_once(const Job *j, int count)
 {
     for (int i = 0; i < count; i++) {
@@ -171,7 +188,7 @@ static void test_barrier(void **state)
  * not added to by later calls, and vpDestroyContext joins them. */
 static void test_threads_kept_and_joined(void **state)
 {
-    const int base = thread_count();
+    const int base = thread_count_settled(1);
     vpContext *a, *b;
     Job j;
     (void)state;
@@ -197,9 +214,9 @@ static void test_threads_kept_and_joined(void **state)
     check_ran_once(&j, 3);
     assert_int_equal(thread_count(), base + 5);
     vpDestroyContext(a);
-    assert_int_equal(thread_count(), base + 2);
+    assert_int_equal(thread_count_settled(base + 2), base + 2);
     vpDestroyContext(b);
-    assert_int_equal(thread_count(), base);
+    assert_int_equal(thread_count_settled(base), base);
 }
 
 /* two contexts running parts at the same time from two threads */
@@ -308,7 +325,7 @@ static void test_render_reuses_threads(void **state)
     static Vox vox[N * N * N];
     static unsigned char img1[96 * 96], img[96 * 96];
     static float ramp[256], shade[VP_NORM_MAX + 1];
-    const int base = thread_count();
+    const int base = thread_count_settled(1);
     vpContext *vpc = vpCreateContext();
     (void)state;
     assert_non_null(vpc);
@@ -357,7 +374,7 @@ static void test_render_reuses_threads(void **state)
         assert_true(thread_count() > base);     /* it did use threads */
     vpDestroyContext(vpc);
     if (base >= 0)
-        assert_int_equal(thread_count(), base);
+        assert_int_equal(thread_count_settled(base), base);
 }
 
 /* ---- classification on the kept threads ---- */
@@ -511,7 +528,7 @@ static void test_classify_reuses_threads(void **state)
 {
     static CScene c;
     static unsigned char img1[CIMG * CIMG];
-    const int base = thread_count(), n = CX * CY * CZ;
+    const int base = thread_count_settled(1), n = CX * CY * CZ;
     unsigned char *ref;
     size_t ref_len = 0;
     int most = 0;
@@ -554,7 +571,7 @@ static void test_classify_reuses_threads(void **state)
         }
     vpDestroyContext(c.vpc);
     if (base >= 0)
-        assert_int_equal(thread_count(), base);
+        assert_int_equal(thread_count_settled(base), base);
     free(ref);
 }
 
