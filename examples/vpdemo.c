@@ -38,6 +38,7 @@ typedef struct {
     const char *den;
     double yaw, pitch, opacity, angle;
     int n, size, frames, stereo;
+    const char *reproj;         /* -reproj, or NULL: the library default */
 } Options;
 
 static void usage(FILE *f)
@@ -53,6 +54,8 @@ static void usage(FILE *f)
         "  -frames K     renders to time, median reported (default 5)\n"
         "  -stereo       render a stereo pair with vpRenderStereo\n"
         "  -angle DEG    stereo angle between the eyes (default 2)\n"
+        "  -reproj HOW   stereo re-projection: nearest (default), linear or\n"
+        "                subpixel\n"
         "  -h            this help\n",
         PHANTOM_DEFAULT_SIZE);
 }
@@ -90,6 +93,7 @@ static int parse_args(int argc, char **argv, Options *o)
     o->size = 256;
     o->frames = 5;
     o->stereo = 0;
+    o->reproj = NULL;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v;
@@ -112,7 +116,8 @@ static int parse_args(int argc, char **argv, Options *o)
         }
         if (strcmp(a, "-o") && strcmp(a, "-yaw") && strcmp(a, "-pitch") &&
             strcmp(a, "-opacity") && strcmp(a, "-angle") &&
-            strcmp(a, "-n") && strcmp(a, "-size") && strcmp(a, "-frames")) {
+            strcmp(a, "-n") && strcmp(a, "-size") && strcmp(a, "-frames") &&
+            strcmp(a, "-reproj")) {
             fprintf(stderr, "vpdemo: unknown option %s\n", a);
             usage(stderr);
             return -1;
@@ -137,6 +142,11 @@ static int parse_args(int argc, char **argv, Options *o)
             bad = parse_int(v, 4, 512, &o->n);
         else if (!strcmp(a, "-size"))
             bad = parse_int(v, 8, 8192, &o->size);
+        else if (!strcmp(a, "-reproj")) {
+            o->reproj = v;
+            bad = strcmp(v, "nearest") && strcmp(v, "linear") &&
+                  strcmp(v, "subpixel");
+        }
         else
             bad = parse_int(v, 1, 10000, &o->frames);
         if (bad) {
@@ -318,6 +328,13 @@ static int render_stereo(RefScene *s, const Options *o, double mono_ms)
     }
     if (failed(vpSetd(s->vpc, VP_STEREO_ANGLE, o->angle),
                "vpSetd(VP_STEREO_ANGLE)"))
+        goto done;
+    if (o->reproj != NULL &&
+        failed(vpSeti(s->vpc, VP_STEREO_REPROJECTION,
+                      !strcmp(o->reproj, "linear")     ? VP_REPROJECT_LINEAR
+                      : !strcmp(o->reproj, "subpixel") ? VP_REPROJECT_SUBPIXEL
+                                                       : VP_REPROJECT_NEAREST),
+               "vpSeti(VP_STEREO_REPROJECTION)"))
         goto done;
     t0 = ref_now_ms();
     if (failed(vpRenderStereo(s->vpc, left, right), "vpRenderStereo"))

@@ -241,6 +241,10 @@ static void test_soak(void **state)
                              VP_OK);
             assert_int_equal(vpSeti(c->vpc, VP_STEREO_MODE,
                                     modes[(i / 11) % 3]), VP_OK);
+            /* every re-projection with every mode (period 3 x 3) */
+            assert_int_equal(vpSeti(c->vpc, VP_STEREO_REPROJECTION,
+                                    VP_REPROJECT_NEAREST + (i / 33) % 3),
+                             VP_OK);
             assert_int_equal(vpEnable(c->vpc, VP_DEPTH_CUE, (i / 11) & 1),
                              VP_OK);
         }
