@@ -326,7 +326,12 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     if ((r = vp_render_postcheck(vpc, &vrend, left_image, &rle)) != VP_OK)
         return r;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
-    if (vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
+    /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
+     * own misplacement, and a target grid left where the eye's own render
+     * puts it keeps that render's resampling phases; on a shifted grid
+     * even exact re-sampling, LINEAR, stays at 37-43 dB of the exact eye
+     * on brainsmall) */
+    if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
             align_target(&vrend, &st.t[e].v,
                          surface_slice(&vrend, rle, VP_ALIGN_SHARE));
