@@ -716,6 +716,63 @@ static void test_render_bad_runs(void **state)
     vpDestroyContext(s.vpc);
 }
 
+/* The same for a stereo pair with VP_REPROJECT_SUBPIXEL, whose offset
+ * sums must be zero at the start of every render: a second pair equals
+ * the first, a pair refused for bad runs leaves nothing behind, and the
+ * next pair (left-eye and middle-eye modes) is the one made before. */
+static void test_stereo_bad_runs(void **state)
+{
+    static scene s;
+    static unsigned char l1[64 * 64], r1[64 * 64], l[64 * 64], r[64 * 64];
+    static const int modes[] = { VP_STEREO_LEFT_EYE, VP_STEREO_MIDDLE_EYE };
+    int m, a;
+    (void)state;
+    make_scene(&s, 1, 1, 0.05);
+    assert_int_equal(vpSetImage(s.vpc, s.image, 64, 64, 64, VP_LUMINANCE),
+                     VP_OK);
+    set_view(s.vpc, 30, -15);
+    assert_int_equal(vpSeti(s.vpc, VP_STEREO_REPROJECTION,
+                            VP_REPROJECT_SUBPIXEL), VP_OK);
+    assert_int_equal(vpSetd(s.vpc, VP_STEREO_ANGLE, 4.0), VP_OK);
+    for (m = 0; m < 2; m++) {
+        unsigned char saved[3] = { 0, 0, 0 };
+        int changed[3] = { 0, 0, 0 }, n = 0;
+        assert_int_equal(vpSeti(s.vpc, VP_STEREO_MODE, modes[m]), VP_OK);
+        assert_int_equal(vpRenderStereo(s.vpc, l1, r1), VP_OK);
+        assert_true(tu_count_diff(l1, r1, sizeof(l1)) > 0);
+        /* a second pair is the first (the sums were zeroed) */
+        assert_int_equal(vpRenderStereo(s.vpc, l, r), VP_OK);
+        assert_memory_equal(l, l1, sizeof(l));
+        assert_memory_equal(r, r1, sizeof(r));
+        /* every copy made so far gets one voxel too many, its masks
+         * dropped so that the next render rebuilds and checks them */
+        for (a = 0; a < 3; a++) {
+            vpRLE *rl = s.vpc->cv->axis[a];
+            if (rl == NULL || rl->mask == NULL)
+                continue;
+            vp_free(s.vpc, rl->mask);
+            vp_free(s.vpc, rl->mask_base);
+            rl->mask = NULL;
+            rl->mask_base = NULL;
+            saved[a] = rl->runs[0];
+            rl->runs[0] = (unsigned char)(saved[a] + 1);
+            changed[a] = 1;
+            n++;
+        }
+        assert_true(n > 0);
+        memset(l, 0x5A, sizeof(l));
+        memset(r, 0x5A, sizeof(r));
+        assert_int_equal(vpRenderStereo(s.vpc, l, r), VPERROR_BAD_VOLUME);
+        for (a = 0; a < 3; a++)
+            if (changed[a])
+                s.vpc->cv->axis[a]->runs[0] = saved[a];
+        assert_int_equal(vpRenderStereo(s.vpc, l, r), VP_OK);
+        assert_memory_equal(l, l1, sizeof(l));
+        assert_memory_equal(r, r1, sizeof(r));
+    }
+    vpDestroyContext(s.vpc);
+}
+
 /* a float in [0, 1) from a 32-bit LCG, the same on every platform */
 static float rand01(unsigned *s)
 {
@@ -833,6 +890,7 @@ int main(void)
         cmocka_unit_test(test_kernel_brainsmall),
         cmocka_unit_test(test_masks_bad_runs),
         cmocka_unit_test(test_render_bad_runs),
+        cmocka_unit_test(test_stereo_bad_runs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
