@@ -6,8 +6,8 @@
  * {1.0, 0.2} (density ramp {0,O,O}, VP_MIN_VOXEL_OPACITY 0.05*O, volume
  * reclassified), eye angles A in {1, 2} degrees and yaws {30, 45, 60, 130,
  * 200, 300}.  Timed: vpRenderStereo in SEPARATE, LEFT_EYE and MIDDLE_EYE
- * modes (NEAREST, LINEAR and SUBPIXEL re-projection), and each eye alone with
- * vpRenderClassifiedVolume (VIEW = Ry(+A/2) left, Ry(-A/2) right).  One
+ * modes (NEAREST, LINEAR and SUBPIXEL re-projection), and each eye alone
+ * with vpRenderClassifiedVolume (VIEW = Ry(+A/2) left, Ry(-A/2) right).  One
  * untimed pass warms up and gives the images and counters; then, -n times
  * (default 21), every configuration of an O is rendered once, in an order
  * rotated each time so machine noise hits all alike.  A render during

@@ -329,8 +329,8 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
      * own misplacement, and a target grid left where the eye's own render
      * puts it keeps that render's resampling phases; on a shifted grid
-     * even exact re-sampling, LINEAR, stays at 37-43 dB of the exact eye
-     * on brainsmall) */
+     * even exact re-sampling, LINEAR, stays at 37-45 dB of the exact eye
+     * on brainsmall: doc/stereo.md) */
     if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
             align_target(&vrend, &st.t[e].v,
