@@ -223,7 +223,7 @@ void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
     ka->band = 0;
     ka->band_count = 1;
     ka->min_opacity = (float)vpc->min_opacity;
-    ka->max_opacity = vpc->max_opacity;
+    ka->max_opacity = vp_ray_cutoff(vpc->max_opacity);
     ka->dc = vpc->dc_enable;
     if (vpc->dc_enable) {
         /* Along a ray depth changes by the same step every slice, so the
@@ -1156,7 +1156,7 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     st->width = ka->ib->width;
     st->height = ka->ib->height;
     st->direct = ka->direct;
-    st->max_opacity = vpc->max_opacity;
+    st->max_opacity = vp_ray_cutoff(vpc->max_opacity);
     st->min_opacity = (float)vpc->min_opacity;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];

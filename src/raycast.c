@@ -129,7 +129,7 @@ static vpResult build_volume(vpContext *vpc, double step, RcVolume *V)
     V->st[1] = (ptrdiff_t)(px * PS);
     V->st[2] = (ptrdiff_t)(px * py * PS);
     V->minop = (float)vpc->min_opacity;
-    V->maxop = vpc->max_opacity;
+    V->maxop = vp_ray_cutoff(vpc->max_opacity);
     /* the smallest float not below maxop: float opacities compare with it
      * exactly as with maxop, without a conversion per compare */
     V->maxop_f = vp_float_at_least(V->maxop);

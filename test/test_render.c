@@ -780,6 +780,50 @@ static float rand01(unsigned *s)
     return (float)(*s >> 8) / 16777216.0f;
 }
 
+/* VP_MAX_RAY_OPACITY above 1 - 2^-14 ends rays at 1 - 2^-14
+ * (vp_ray_cutoff): at the default 1.0 brainsmall gives the bytes of that
+ * threshold exactly (without the cut, 25-27 pixels differ), vpGetd still
+ * reports 1.0, and a threshold twice as far from 1 changes bytes by at
+ * most 1 on a few pixels: the light a ray gathers past such a threshold
+ * is a fraction of a level. */
+static void test_ray_cutoff(void **state)
+{
+    static unsigned char at1[TU_IMAGE_SIZE * TU_IMAGE_SIZE];
+    const double yaws[2] = { 30, 300 };
+    tu_brain *b = NULL;
+    double got = 0.0;
+    int y;
+    (void)state;
+    if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
+        tu_brain_free(b);
+        print_message("# brainsmall.den not found: skipping\n");
+        skip();
+    }
+    for (y = 0; y < 2; y++) {
+        size_t changed;
+        assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
+        assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
+        assert_int_equal(tu_brain_render(b), VP_OK);
+        memcpy(at1, b->image, sizeof(at1));
+        assert_int_equal(vpGetd(b->vpc, VP_MAX_RAY_OPACITY, &got), VP_OK);
+        assert_true(got == 1.0);
+        assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY,
+                                1.0 - 1.0 / 16384.0), VP_OK);
+        assert_int_equal(tu_brain_render(b), VP_OK);
+        assert_memory_equal(at1, b->image, sizeof(at1));
+        assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY,
+                                1.0 - 1.0 / 8192.0), VP_OK);
+        assert_int_equal(tu_brain_render(b), VP_OK);
+        changed = tu_count_diff(at1, b->image, sizeof(at1));
+        print_message("# yaw %g: 1 - 2^-13 changes %zu bytes, by at most %d\n",
+                      yaws[y], changed,
+                      tu_max_abs_error(at1, b->image, sizeof(at1)));
+        assert_true(tu_max_abs_error(at1, b->image, sizeof(at1)) <= 1);
+        assert_true(changed < sizeof(at1) / 500);
+    }
+    tu_brain_free(b);
+}
+
 /* vp_subpixel_shift (VP_REPROJECT_SUBPIXEL) against the definition,
  * computed in double: a pixel of opacity A and offset sums racc takes
  * the image before the pass at (x, y) - racc / A (each component clamped
@@ -891,6 +935,7 @@ int main(void)
         cmocka_unit_test(test_masks_bad_runs),
         cmocka_unit_test(test_render_bad_runs),
         cmocka_unit_test(test_stereo_bad_runs),
+        cmocka_unit_test(test_ray_cutoff),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
