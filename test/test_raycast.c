@@ -753,6 +753,34 @@ static void test_segment_extremes(void **state)
 #define NB (BW * BW)
 static unsigned char BL[NB], BR[NB], BL2[NB], BR2[NB], BM[NB];
 
+/* The ray caster ends rays where the shear-warp kernels do
+ * (vp_ray_cutoff): VP_MAX_RAY_OPACITY 1.0 gives the image and the
+ * terminated-ray count of 1 - 2^-14 (without the cut, fewer rays end at
+ * 1.0), and vpGetd still reports 1.0. */
+static void test_ray_cutoff(void **state)
+{
+    static unsigned char at1[SW * SW];
+    small_vol *s = small_create(0, 1.0);
+    double got = 0.0;
+    int t1, tc;
+    (void)state;
+    assert_int_equal(vpSetd(s->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
+    assert_int_equal(vpRenderRayCast(s->vpc), VP_OK);
+    memcpy(at1, s->img, sizeof(at1));
+    t1 = geti(s->vpc, VP_RAYCAST_TERMINATED_RAYS);
+    assert_int_equal(vpGetd(s->vpc, VP_MAX_RAY_OPACITY, &got), VP_OK);
+    assert_true(got == 1.0);
+    assert_int_equal(vpSetd(s->vpc, VP_MAX_RAY_OPACITY, 1.0 - 1.0 / 16384.0),
+                     VP_OK);
+    assert_int_equal(vpRenderRayCast(s->vpc), VP_OK);
+    tc = geti(s->vpc, VP_RAYCAST_TERMINATED_RAYS);
+    print_message("# terminated rays at 1.0: %d, at 1 - 2^-14: %d\n", t1, tc);
+    assert_int_equal(t1, tc);
+    assert_true(t1 > 0);
+    assert_memory_equal(at1, s->img, sizeof(at1));
+    small_free(s);
+}
+
 static tu_brain *brain_small(double opacity)
 {
     tu_brain *b = NULL;
@@ -844,6 +872,7 @@ int main(void)
         cmocka_unit_test(test_image_edges),
         cmocka_unit_test(test_segment_extremes),
         cmocka_unit_test(test_brain),
+        cmocka_unit_test(test_ray_cutoff),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
