@@ -169,6 +169,37 @@ static void align_target(const vpView *r, vpView *t, int kk)
     vp_view_shift(t, floor(ou + 0.5) - ou, floor(ov + 0.5) - ov);
 }
 
+/* The middle eye is never shown, so its grid may sit wherever serves the
+ * two eyes best: shifted (by under a pixel, rightwards and downwards, so
+ * that no slice leaves its image) until, at slice kk (compositing order),
+ * the eyes' offsets from it have opposite rounding remainders, r and -r,
+ * choosing of the two such places half a pixel apart the one where r is
+ * smaller.  Where the rendered view's own grid is whole-pixel aligned and
+ * the eyes' are not (views along an axis, yaws 0 and 90 on brainsmall),
+ * its samples were sharper than either eye's; the shift halves that
+ * difference for both.  Measured on brainsmall, 1 degree: the worse eye
+ * gains 0.9-4.8 dB at yaws 0, 90 and 130 and stays within 0.1 dB
+ * elsewhere, and nearest's two eyes come within 0.7 dB of each other at
+ * every yaw (doc/stereo.md). */
+static void centre_middle(vpView *m, const vpView *l, const vpView *r,
+                          int kk)
+{
+    const int k = m->k_ascending ? kk : m->kcount - 1 - kk;
+    const double ol[2] = { l->trans_i - m->trans_i + k * (l->shear_i - m->shear_i),
+                           l->trans_j - m->trans_j + k * (l->shear_j - m->shear_j) };
+    const double orr[2] = { r->trans_i - m->trans_i + k * (r->shear_i - m->shear_i),
+                            r->trans_j - m->trans_j + k * (r->shear_j - m->shear_j) };
+    double d[2];
+    int c;
+    for (c = 0; c < 2; c++) {
+        const double h = 0.5 * (ol[c] - orr[c]);
+        const double ra = h - floor(h + 0.5), rb = (h - 0.5) - floor(h);
+        d[c] = 0.5 * (ol[c] + orr[c]) + (fabs(ra) <= fabs(rb) ? 0.0 : 0.5);
+        d[c] -= floor(d[c]);
+    }
+    vp_view_shift(m, d[0], d[1]);
+}
+
 /* Where the visible surfaces are: with early ray termination most of an
  * image comes from the first material a ray meets, so the slice (in
  * compositing order) by which the given share of the non-transparent
@@ -331,6 +362,9 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
      * puts it keeps that render's resampling phases; on a shifted grid
      * even exact re-sampling, LINEAR, stays at 37-45 dB of the exact eye
      * on brainsmall: doc/stereo.md) */
+    if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
+        centre_middle(&vrend, &st.t[0].v, &st.t[1].v,
+                      surface_slice(&vrend, rle, VP_ALIGN_SHARE));
     if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
             align_target(&vrend, &st.t[e].v,

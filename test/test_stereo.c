@@ -131,15 +131,17 @@ static void test_exact_eyes_bit_identical(void **state)
  * dB (gain_sub < 0: at most that far below), and reach bar_sub (left
  * eye's right image) and bar_msub (middle eye).
  */
-static void quality_pass(double opacity, double bar_nearest, double bar_bal,
-                         double max_cost, double bar_sub, double bar_msub,
-                         double gain_sub)
+static void quality_pass(double opacity, double bar_nearest,
+                         double bar_mnear, double bar_bal, double max_cost,
+                         double bar_sub, double bar_msub, double gain_sub,
+                         double gain_msub)
 {
     int y;
     double worst_n = INFINITY, worst_m = INFINITY, worst_bal = 0;
     double worst_bal_axis = 0;
     double worst_gain = INFINITY, worst_cost = 0;
     double worst_s = INFINITY, worst_ms = INFINITY, worst_sgain = INFINITY;
+    double worst_msgain = INFINITY, worst_sbal_axis = 0;
     double worst_sbal = 0;
     for (y = 0; y < NYAWS; y++) {
         double pn, pml, pmr, pcopy, cost, ps, psml, psmr;
@@ -186,16 +188,19 @@ static void quality_pass(double opacity, double bar_nearest, double bar_bal,
         if (psml < worst_ms) worst_ms = psml;
         if (psmr < worst_ms) worst_ms = psmr;
         if (ps - pn < worst_sgain) worst_sgain = ps - pn;
-        if (psml - pml < worst_sgain) worst_sgain = psml - pml;
-        if (psmr - pmr < worst_sgain) worst_sgain = psmr - pmr;
+        if (psml - pml < worst_msgain) worst_msgain = psml - pml;
+        if (psmr - pmr < worst_msgain) worst_msgain = psmr - pmr;
         if (yaws[y] % 90 != 0 && fabs(psml - psmr) > worst_sbal)
             worst_sbal = fabs(psml - psmr);
+        if (yaws[y] % 90 == 0 && fabs(psml - psmr) > worst_sbal_axis)
+            worst_sbal_axis = fabs(psml - psmr);
         cost = (double)rc / lc;
         if (pn < worst_n) worst_n = pn;
         if (pml < worst_m) worst_m = pml;
         if (pmr < worst_m) worst_m = pmr;
-        /* axis-aligned views (yaw 0, 90) have their own warp phases,
-         * which unbalance the eyes more */
+        /* (axis-aligned views, yaw 0 and 90, reported apart: before the
+         * middle eye's grid was centred between the eyes they were
+         * 1.4-3 dB out of balance) */
         if (yaws[y] % 90 != 0 && fabs(pml - pmr) > worst_bal)
             worst_bal = fabs(pml - pmr);
         if (yaws[y] % 90 == 0 && fabs(pml - pmr) > worst_bal_axis)
@@ -208,16 +213,21 @@ static void quality_pass(double opacity, double bar_nearest, double bar_bal,
                   "%.2f), right/left composites %.3f\n", opacity, worst_n,
                   worst_m, worst_gain, worst_bal, worst_bal_axis, worst_cost);
     print_message("# O %.1f worst: subpixel %.2f middle %.2f dB, gain over "
-                  "nearest %.2f dB, middle imbalance %.2f dB\n", opacity,
-                  worst_s, worst_ms, worst_sgain, worst_sbal);
+                  "nearest %.2f dB (middle eye %.2f), middle imbalance "
+                  "%.2f dB (axis-aligned %.2f)\n", opacity, worst_s,
+                  worst_ms, worst_sgain, worst_msgain, worst_sbal,
+                  worst_sbal_axis);
     assert_true(worst_n >= bar_nearest);
-    assert_true(worst_m >= bar_nearest);
+    assert_true(worst_m >= bar_mnear);
     assert_true(worst_s >= bar_sub);
     assert_true(worst_ms >= bar_msub);
     assert_true(worst_sgain >= gain_sub);
+    assert_true(worst_msgain >= gain_msub);
     assert_true(worst_sbal <= bar_bal);
     assert_true(worst_bal <= bar_bal);
-    assert_true(worst_bal_axis <= 3.5);
+    assert_true(worst_bal_axis <= bar_bal);
+    /* sub-pixel's better eye gains more at yaw 0 (3.3-3.7 dB apart) */
+    assert_true(worst_sbal_axis <= 4.0);
     /* the re-projected eye costs a fraction of the rendered one */
     assert_true(worst_cost <= max_cost);
 }
@@ -306,11 +316,13 @@ static void test_quality_against_separate(void **state)
 {
     (void)state;
     NEED_BRAIN();
-    /* measured: nearest 35.51, middle 37.83 dB worst; off-axis middle
-     * imbalance 0.43 dB (yaw 0: 2.95); right/left composites 0.36;
-     * subpixel 38.04, middle 39.99 dB worst, at least 0.72 dB above
-     * nearest in every eye */
-    quality_pass(1.0, 35.0, 1.0, 0.40, 37.5, 39.5, 0.5);
+    /* measured: nearest 35.51, middle 38.71 dB worst; middle imbalance
+     * 0.33 dB off-axis, 0.71 dB at yaws 0 and 90; right/left composites
+     * 0.36; subpixel 38.04, middle 40.95 dB worst; the left-eye mode's
+     * subpixel image at least 1.97 dB above nearest's, the middle eye's
+     * at least -0.57 dB (yaw 0's right eye, 41.60 against 42.18: there
+     * nearest gained 4.4 dB from the centred grid, subpixel 0.2) */
+    quality_pass(1.0, 35.0, 38.5, 1.0, 0.40, 37.5, 40.5, 1.5, -1.0);
 }
 
 static void test_quality_translucent(void **state)
@@ -319,11 +331,12 @@ static void test_quality_translucent(void **state)
     (void)state;
     NEED_BRAIN();
     assert_int_equal(tu_brain_create(0.2, NULL, &brain), VP_OK);
-    /* measured: nearest 43.08, middle 43.67 dB worst; off-axis middle
-     * imbalance 0.37 dB (yaw 0: 1.38); subpixel 44.00, middle 46.43 dB
-     * worst; its left-eye right image at yaw 0 is 0.15 dB below nearest
-     * (45.84 against 45.99), every other eye 0.6-3.8 dB above */
-    quality_pass(0.2, 42.5, 1.0, 0.15, 43.5, 46.0, -0.5);
+    /* measured: nearest 43.08, middle 44.75 dB worst; middle imbalance
+     * 0.46 dB off-axis, 0.22 dB at yaws 0 and 90; subpixel 44.00, middle
+     * 47.27 dB worst; the left-eye mode's subpixel image at yaw 0 is
+     * 0.15 dB below nearest (45.84 against 45.99), every other eye
+     * 0.6-5.4 dB above (the middle eye's at least 1.00 dB) */
+    quality_pass(0.2, 42.5, 44.5, 1.0, 0.15, 43.5, 47.0, -0.5, 0.5);
     tu_brain_free(brain);
     brain = opaque;
 }
