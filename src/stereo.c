@@ -185,13 +185,18 @@ static void centre_middle(vpView *m, const vpView *l, const vpView *r,
                           int kk)
 {
     const int k = m->k_ascending ? kk : m->kcount - 1 - kk;
-    const double ol[2] = { l->trans_i - m->trans_i + k * (l->shear_i - m->shear_i),
-                           l->trans_j - m->trans_j + k * (l->shear_j - m->shear_j) };
-    const double orr[2] = { r->trans_i - m->trans_i + k * (r->shear_i - m->shear_i),
-                            r->trans_j - m->trans_j + k * (r->shear_j - m->shear_j) };
+    /* the eyes' offsets from the middle eye at slice k */
+    const double ol[2] = {
+        l->trans_i - m->trans_i + k * (l->shear_i - m->shear_i),
+        l->trans_j - m->trans_j + k * (l->shear_j - m->shear_j) };
+    const double orr[2] = {
+        r->trans_i - m->trans_i + k * (r->shear_i - m->shear_i),
+        r->trans_j - m->trans_j + k * (r->shear_j - m->shear_j) };
     double d[2];
     int c;
     for (c = 0; c < 2; c++) {
+        /* shifted by the mean, the offsets are +h and -h; by the mean
+         * plus a half, +(h - 1/2) and -(h + 1/2): remainders ra or rb */
         const double h = 0.5 * (ol[c] - orr[c]);
         const double ra = h - floor(h + 0.5), rb = (h - 0.5) - floor(h);
         d[c] = 0.5 * (ol[c] + orr[c]) + (fabs(ra) <= fabs(rb) ? 0.0 : 0.5);
@@ -357,14 +362,14 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     if ((r = vp_render_postcheck(vpc, &vrend, left_image, &rle)) != VP_OK)
         return r;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
+    if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
+        centre_middle(&vrend, &st.t[0].v, &st.t[1].v,
+                      surface_slice(&vrend, rle, VP_ALIGN_SHARE));
     /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
      * own misplacement, and a target grid left where the eye's own render
      * puts it keeps that render's resampling phases; on a shifted grid
      * even exact re-sampling, LINEAR, stays at 37-45 dB of the exact eye
      * on brainsmall: doc/stereo.md) */
-    if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
-        centre_middle(&vrend, &st.t[0].v, &st.t[1].v,
-                      surface_slice(&vrend, rle, VP_ALIGN_SHARE));
     if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
             align_target(&vrend, &st.t[e].v,

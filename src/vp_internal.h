@@ -250,13 +250,14 @@ static inline float vp_float_at_least(double m)
 }
 void vp_status(vpContext *vpc, double fraction);
 
-/* The opacity at which the shear-warp kernels end a ray: VP_MAX_RAY_OPACITY,
- * but no higher than 1 - 2^-14.  A ray that has reached it can gather at
- * most 2^-14 of its brightest colour (1/64 of an 8-bit level for colours up
- * to 255), yet float opacity takes many more samples to round up to 1.0:
- * at the default 1.0, brainsmall (O=1.0) composites a third fewer samples
- * and changes a byte by 1 on at most 31 of 65536 pixels (doc/speed.md).
- * vpGetd still reports the value set. */
+/* The opacity at which the renderers (shear-warp kernels and ray caster)
+ * end a ray: VP_MAX_RAY_OPACITY, but no higher than 1 - 2^-14.  A ray
+ * that has reached it can gather at most 2^-14 of its brightest colour
+ * (1/64 of an 8-bit level for colours up to 255), yet float opacity takes
+ * many more samples to round up to 1.0: at the default 1.0, brainsmall
+ * (O=1.0) composites a third fewer samples and changes a byte by 1 on at
+ * most 31 of 65536 pixels (doc/speed.md).  vpGetd still reports the
+ * value set. */
 #define VP_RAY_CUTOFF (1.0 - 1.0 / 16384.0)
 static inline double vp_ray_cutoff(double max_opacity)
 {
