@@ -125,11 +125,14 @@ static void test_exact_eyes_bit_identical(void **state)
  * whenever the eyes share a principal axis (and the render falls back to
  * separate renders where they do not).  NEAREST misplaces samples by up
  * to half an intermediate pixel: the bars below are measured (doc/stereo.md)
- * and must beat copying the left image into the right eye.  SUBPIXEL
- * moves each nearest target pixel by the sub-pixel offset its samples
- * had: every eye at every yaw must score at least NEAREST's + gain_sub
- * dB (gain_sub < 0: at most that far below), and reach bar_sub (left
- * eye's right image) and bar_msub (middle eye).
+ * and must beat copying the left image into the right eye: bar_nearest
+ * for the left-eye mode's right image, bar_mnear for the middle eye's,
+ * whose two eyes must be within bar_bal dB of each other at every yaw.
+ * SUBPIXEL moves each nearest target pixel by the sub-pixel offset its
+ * samples had: each eye at every yaw must score at least NEAREST's same
+ * eye + gain_sub dB in the left-eye mode, + gain_msub in the middle-eye
+ * mode (negative: at most that far below), and reach bar_sub (left eye's
+ * right image) and bar_msub (middle eye).
  */
 static void quality_pass(double opacity, double bar_nearest,
                          double bar_mnear, double bar_bal, double max_cost,
