@@ -202,7 +202,7 @@ static void quality_pass(double opacity, double bar_nearest,
         if (pml < worst_m) worst_m = pml;
         if (pmr < worst_m) worst_m = pmr;
         /* (axis-aligned views, yaw 0 and 90, reported apart: before the
-         * middle eye's grid was centred between the eyes they were
+         * middle eye's grid was centred between the eyes, yaw 0 was
          * 1.4-3 dB out of balance) */
         if (yaws[y] % 90 != 0 && fabs(pml - pmr) > worst_bal)
             worst_bal = fabs(pml - pmr);
