@@ -178,9 +178,9 @@ static void align_target(const vpView *r, vpView *t, int kk)
  * the eyes' are not (views along an axis, yaws 0 and 90 on brainsmall),
  * its samples were sharper than either eye's; the shift halves that
  * difference for both.  Measured on brainsmall, 1 degree: the worse eye
- * gains 0.2-6.6 dB at yaws 0, 90 and 130 (nearest 0.9-4.8 dB) and stays
- * within 0.1 dB elsewhere, and nearest's two eyes come within 0.7 dB of
- * each other at every yaw (doc/stereo.md). */
+ * gains 0.2-6.6 dB at yaws 0, 90 and 130 (nearest 0.9-4.8 dB), the eyes
+ * at the other yaws move by at most 0.12 dB, and nearest's two eyes come
+ * within 0.7 dB of each other at every yaw (doc/stereo.md). */
 static void centre_middle(vpView *m, const vpView *l, const vpView *r,
                           int kk)
 {
