@@ -1156,8 +1156,8 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     st->width = ka->ib->width;
     st->height = ka->ib->height;
     st->direct = ka->direct;
-    st->max_opacity = vp_ray_cutoff(vpc->max_opacity);
-    st->min_opacity = (float)vpc->min_opacity;
+    st->max_opacity = ka->max_opacity;
+    st->min_opacity = ka->min_opacity;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         double Lt = sqrt(1.0 + t->v.shear_i * t->v.shear_i +

@@ -161,12 +161,21 @@ static int same_axis(const vpContext *vpc, const vpMatrix4 vm,
  * grid so that the error is zero at slice k (compositing order) and so
  * smallest around it; both eyes of the middle-eye mode then get errors of
  * the same size. */
-static void align_target(const vpView *r, vpView *t, int kk)
+/* Eye t's offset (o[0] along i, o[1] along j) from the rendered view r at
+ * slice kk (compositing order): the same for every voxel of the slice. */
+static void slice_offset(const vpView *r, const vpView *t, int kk,
+                         double o[2])
 {
     const int k = r->k_ascending ? kk : r->kcount - 1 - kk;
-    const double ou = t->trans_i - r->trans_i + k * (t->shear_i - r->shear_i);
-    const double ov = t->trans_j - r->trans_j + k * (t->shear_j - r->shear_j);
-    vp_view_shift(t, floor(ou + 0.5) - ou, floor(ov + 0.5) - ov);
+    o[0] = t->trans_i - r->trans_i + k * (t->shear_i - r->shear_i);
+    o[1] = t->trans_j - r->trans_j + k * (t->shear_j - r->shear_j);
+}
+
+static void align_target(const vpView *r, vpView *t, int kk)
+{
+    double o[2];
+    slice_offset(r, t, kk, o);
+    vp_view_shift(t, floor(o[0] + 0.5) - o[0], floor(o[1] + 0.5) - o[1]);
 }
 
 /* The middle eye is never shown, so its grid may sit wherever serves the
@@ -184,16 +193,10 @@ static void align_target(const vpView *r, vpView *t, int kk)
 static void centre_middle(vpView *m, const vpView *l, const vpView *r,
                           int kk)
 {
-    const int k = m->k_ascending ? kk : m->kcount - 1 - kk;
-    /* the eyes' offsets from the middle eye at slice k */
-    const double ol[2] = {
-        l->trans_i - m->trans_i + k * (l->shear_i - m->shear_i),
-        l->trans_j - m->trans_j + k * (l->shear_j - m->shear_j) };
-    const double orr[2] = {
-        r->trans_i - m->trans_i + k * (r->shear_i - m->shear_i),
-        r->trans_j - m->trans_j + k * (r->shear_j - m->shear_j) };
-    double d[2];
+    double ol[2], orr[2], d[2];
     int c;
+    slice_offset(m, l, kk, ol);
+    slice_offset(m, r, kk, orr);
     for (c = 0; c < 2; c++) {
         /* shifted by the mean, the offsets are +h and -h; by the mean
          * plus a half, +(h - 1/2) and -(h + 1/2): remainders ra or rb */
@@ -296,7 +299,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     long long *twarp[2];
     vpResult r;
     long long t0, t1;
-    int e, ntargets, fallback = 0;
+    int e, ks, ntargets, fallback = 0;
     const int middle = vpc != NULL && vpc->stereo_mode == VP_STEREO_MIDDLE_EYE;
 
     if (vpc == NULL)
@@ -362,9 +365,10 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     if ((r = vp_render_postcheck(vpc, &vrend, left_image, &rle)) != VP_OK)
         return r;
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
+    /* (the slice depends on the run-length index only, not on shifts) */
+    ks = surface_slice(&vrend, rle, VP_ALIGN_SHARE);
     if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
-        centre_middle(&vrend, &st.t[0].v, &st.t[1].v,
-                      surface_slice(&vrend, rle, VP_ALIGN_SHARE));
+        centre_middle(&vrend, &st.t[0].v, &st.t[1].v, ks);
     /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
      * own misplacement, and a target grid left where the eye's own render
      * puts it keeps that render's resampling phases; on a shifted grid
@@ -372,8 +376,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
      * on brainsmall: doc/stereo.md) */
     if (vpc->stereo_reprojection == VP_REPROJECT_NEAREST)
         for (e = 0; e < ntargets; e++)
-            align_target(&vrend, &st.t[e].v,
-                         surface_slice(&vrend, rle, VP_ALIGN_SHARE));
+            align_target(&vrend, &st.t[e].v, ks);
 
     /* intermediate images and segment state */
     if ((r = vp_ibuf_reserve(vpc, rib, vrend.int_width, vrend.int_height,
