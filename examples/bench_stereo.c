@@ -19,6 +19,10 @@
  *          _RIGHT_WARP_TIME for pairs, VPTIMER_WARP deltas for singles
  *   Vcpu = the same with CLOCK_PROCESS_CPUTIME_ID times (less sensitive
  *          to other processes on a busy machine)
+ *   free re-projection: the V and Vnw of a pair costing T_left plus the
+ *          right eye's own clear, depth cue and warp (VPTIMER_CLEAR,
+ *          _DEPTHCUE and _WARP deltas of its single render), which every
+ *          mode has to pay: the ceiling of V for this design
  * PSNR (full image; "fg": pixels non-zero in either image), SSIM and max
  * error are against VP_STEREO_SEPARATE; "copy" is right := exact left.
  * Summaries are medians over the off-axis yaws (max error and ok%: the
@@ -77,11 +81,12 @@ static const struct {
 enum { N_TP, N_TL, N_TR, N_WP, N_WL, N_WR, N_V, N_VNW, N_PSL, N_PSR, N_FGL,
        N_FGR, N_SSL, N_SSR, N_MEL, N_MER, N_CL, N_CR, N_CS, N_CPS, N_CFG,
        N_CSS, N_SDL, N_SDR, N_FAIL, N_CTP, N_CTL, N_CTR, N_VCPU, N_CLEAN,
-       NNUM };
+       N_FXR, N_VMAX, N_VNWMAX, NNUM };
 
 /* One timed render. */
 typedef struct {
     double ms, nw, cpu;     /* wall, wall less the warp, CPU time */
+    double fixed;           /* singles: clear + depth cue + warp timers */
     int clean;              /* not switched out meanwhile */
 } Sample;
 
@@ -194,6 +199,7 @@ static int render_once(Cfg *c, int s, double op, unsigned char *l,
     vpResult res;
     double t0, t1, c0, c1;
     int w0 = 0, w1 = 0, wl = 0, wr = 0, stereo = s < NPAIR;
+    int f0[2] = { 0, 0 }, f1[2] = { 0, 0 };
     long cs;
 
     snprintf(what, sizeof(what), "%s (%s, O=%.1f, A=%g, yaw=%d)",
@@ -209,6 +215,8 @@ static int render_once(Cfg *c, int s, double op, unsigned char *l,
         set_view(s == S_LEFT ? 0.5 * c->angle : -0.5 * c->angle);
         CHECK(vpSetImage(vpc, l, IMG, IMG, IMG, VP_LUMINANCE));
         CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w0));
+        CHECK(vpGetTimer(vpc, VPTIMER_CLEAR, &f0[0]));
+        CHECK(vpGetTimer(vpc, VPTIMER_DEPTHCUE, &f0[1]));
     }
     cs = ivcsw();
     c0 = now_ms_clock(CLOCK_PROCESS_CPUTIME_ID);
@@ -227,11 +235,15 @@ static int render_once(Cfg *c, int s, double op, unsigned char *l,
         w1 = w0 + wl + wr;
     } else {
         CHECK(vpGetTimer(vpc, VPTIMER_WARP, &w1));
+        CHECK(vpGetTimer(vpc, VPTIMER_CLEAR, &f1[0]));
+        CHECK(vpGetTimer(vpc, VPTIMER_DEPTHCUE, &f1[1]));
         set_view(0.0);
     }
     x->ms = t1 - t0;
     x->nw = x->ms - (w1 - w0) * 1e-3;
     x->cpu = c1 - c0;
+    x->fixed = stereo ? NAN
+             : (w1 - w0 + f1[0] - f0[0] + f1[1] - f0[1]) * 1e-3;
     return 0;
 }
 
@@ -317,13 +329,24 @@ static double timesaving(double pair, double left, double right)
     return 1.0 - (pair - left) / right;
 }
 
+/* The V a pair would have if re-projecting the right eye cost nothing:
+ * T_pair = T_left + the right eye's own clear, depth cue and warp, which
+ * every mode needs (each eye has its own intermediate image and warp).
+ * Vnw's ceiling: the same without either warp. */
+static void vmax(double *q)
+{
+    q[N_VMAX] = timesaving(q[N_TL] + q[N_FXR], q[N_TL], q[N_TR]);
+    q[N_VNWMAX] = timesaving(q[N_TL] - q[N_WL] + q[N_FXR] - q[N_WR],
+                             q[N_TL] - q[N_WL], q[N_TR] - q[N_WR]);
+}
+
 /* The medians of the samples into c->num. */
 static void summarize(Cfg *c, int reps)
 {
-    double md[NSLOT], nw[NSLOT], cp[NSLOT], ok[NSLOT], *v;
+    double md[NSLOT], nw[NSLOT], cp[NSLOT], fx[NSLOT], ok[NSLOT], *v;
     int s, r, k;
 
-    if ((v = malloc(sizeof(double) * 3 * (size_t)reps)) == NULL)
+    if ((v = malloc(sizeof(double) * 4 * (size_t)reps)) == NULL)
         exit(1);
     for (s = 0; s < NSLOT; s++) {
         for (r = k = 0; r < reps; r++) {
@@ -331,11 +354,13 @@ static void summarize(Cfg *c, int reps)
             v[r] = x->ms;
             v[reps + r] = x->nw;
             v[2 * reps + r] = x->cpu;
+            v[3 * reps + r] = x->fixed;
             k += x->clean;
         }
         md[s] = c->failed[s] ? NAN : median(v, reps);
         nw[s] = c->failed[s] ? NAN : median(v + reps, reps);
         cp[s] = c->failed[s] ? NAN : median(v + 2 * reps, reps);
+        fx[s] = c->failed[s] ? NAN : median(v + 3 * reps, reps);
         ok[s] = (double)k / reps;
     }
     free(v);
@@ -355,6 +380,8 @@ static void summarize(Cfg *c, int reps)
         q[N_CTR] = cp[S_RIGHT];
         q[N_VCPU] = timesaving(cp[s], cp[S_LEFT], cp[S_RIGHT]);
         q[N_CLEAN] = fmin(ok[s], fmin(ok[S_LEFT], ok[S_RIGHT]));
+        q[N_FXR] = fx[S_RIGHT];
+        vmax(q);
     }
 }
 
@@ -365,7 +392,8 @@ static const char *csv_header =
     "maxerr_left,maxerr_right,left_composites,right_composites,"
     "segment_composites,copy_psnr,copy_psnr_fg,copy_ssim,"
     "single_vs_separate_left,single_vs_separate_right,failed,cpu_pair_ms,"
-    "cpu_left_ms,cpu_right_ms,V_cpu,clean_fraction\n";
+    "cpu_left_ms,cpu_right_ms,V_cpu,clean_fraction,fixed_right_ms,V_max,"
+    "V_nowarp_max\n";
 
 /* Medians over the off-axis yaws (max errors and flags: the worst). */
 static void offaxis_numbers(const Cfg *cfg, int m, double *out)
@@ -391,6 +419,7 @@ static void offaxis_numbers(const Cfg *cfg, int m, double *out)
     out[N_VNW] = timesaving(out[N_TP] - out[N_WP], out[N_TL] - out[N_WL],
                             out[N_TR] - out[N_WR]);
     out[N_VCPU] = timesaving(out[N_CTP], out[N_CTL], out[N_CTR]);
+    vmax(out);
 }
 
 static const char *policy_name(int p)
@@ -453,6 +482,9 @@ static void report(Cfg *cfg, double op, double ang, const char *vol,
     *copy = s[N_CPS];
     printf("  copy (right := left): PSNR %.1f dB, fg %.1f dB, SSIM %.4f\n",
            s[N_CPS], s[N_CFG], s[N_CSS]);
+    printf("  free re-projection (T_pair = Tleft + the right eye's own "
+           "clear, depth cue and warp, %.3f ms): V %.1f%%, Vnw %.1f%%\n",
+           s[N_FXR], 100 * s[N_VMAX], 100 * s[N_VNWMAX]);
     for (y = 0; y < NYAW; y++) {
         Cfg *c = &cfg[y];
         int split = c->yaw == YAW_SPLIT;
@@ -691,7 +723,7 @@ int main(int argc, char **argv)
                 for (a = 0; a < NANG; a++) {
                     Cfg *c = &cfg[a * NYAW + y];
                     for (i = 0; i < NSLOT; i++) {
-                        Sample x = { NAN, NAN, NAN, 0 };
+                        Sample x = { NAN, NAN, NAN, NAN, 0 };
                         s = (i + r) % NSLOT;
                         if (c->failed[s] || render_slot(c, s, op,
                                 s < NPAIR ? img_l : s == S_LEFT ? one_l
