@@ -22,6 +22,11 @@
  * 37.8 dB middle-eye at opacity 1.0, against 34.7 and 34.3 at the front
  * slice; 0.05 to 0.2 are within 0.3 dB of it) */
 #define VP_ALIGN_SHARE 0.1
+/* the slices over which VP_REPROJECT_SUBPIXEL weighs the eyes' sharpness
+ * (centre_middle): those by which 2 % to 20 % of the non-transparent
+ * voxels lie in front */
+#define VP_SHARP_FROM 0.02
+#define VP_SHARP_TO 0.2
 
 static void eye_view(const vpContext *vpc, double degrees, vpMatrix4 vm)
 {
@@ -178,6 +183,23 @@ static void align_target(const vpView *r, vpView *t, int kk)
     vp_view_shift(t, floor(o[0] + 0.5) - o[0], floor(o[1] + 0.5) - o[1]);
 }
 
+/* How sharp eye t's own render is along i (c 0) or j (c 1) over slices
+ * kw[0]..kw[1] (compositing order): a slice whose samples fall at
+ * fraction f between two voxels weighs them 1-f and f, and |1 - 2f| is 1
+ * on a voxel and 0 half way.  The sum over the slices. */
+static double sharpness(const vpView *t, int c, const int kw[2])
+{
+    double s = 0.0;
+    int kk;
+    for (kk = kw[0]; kk <= kw[1]; kk++) {
+        const int k = t->k_ascending ? kk : t->kcount - 1 - kk;
+        const double u = c ? t->trans_j + k * t->shear_j
+                           : t->trans_i + k * t->shear_i;
+        s += fabs(1.0 - 2.0 * (u - floor(u)));
+    }
+    return s;
+}
+
 /* The middle eye is never shown, so its grid may sit wherever serves the
  * two eyes best: shifted (by under a pixel, rightwards and downwards, so
  * that no slice leaves its image) until, at slice kk (compositing order),
@@ -189,20 +211,38 @@ static void align_target(const vpView *r, vpView *t, int kk)
  * difference for both.  Measured on brainsmall, 1 degree: the worse eye
  * gains 0.2-6.6 dB at yaws 0, 90 and 130 (nearest 0.9-4.8 dB), the eyes
  * at the other yaws move by at most 0.12 dB, and nearest's two eyes come
- * within 0.7 dB of each other at every yaw (doc/stereo.md). */
+ * within 0.7 dB of each other at every yaw (doc/stereo.md).
+ *
+ * With kw (VP_REPROJECT_SUBPIXEL) the remainders are split unequally
+ * instead, |r_L| s_L = |r_R| s_R, where s is each eye's sharpness over
+ * the slices kw: the sub-pixel pass blurs what it moves, which costs a
+ * sharp eye more than a blurred one.  Along an axis the eyes' phases hold
+ * over the slices and one eye can be much sharper than the other (yaw 0
+ * on brainsmall: 0.69 against 0.19), and with equal remainders the
+ * sharper eye came out 3.6 dB worse; off axis the phases cycle, the
+ * sharpness sums come out alike and so do the remainders. */
 static void centre_middle(vpView *m, const vpView *l, const vpView *r,
-                          int kk)
+                          int kk, const int *kw)
 {
     double ol[2], orr[2], d[2];
     int c;
     slice_offset(m, l, kk, ol);
     slice_offset(m, r, kk, orr);
     for (c = 0; c < 2; c++) {
-        /* shifted by the mean, the offsets are +h and -h; by the mean
-         * plus a half, +(h - 1/2) and -(h + 1/2): remainders ra or rb */
-        const double h = 0.5 * (ol[c] - orr[c]);
-        const double ra = h - floor(h + 0.5), rb = (h - 0.5) - floor(h);
-        d[c] = 0.5 * (ol[c] + orr[c]) + (fabs(ra) <= fabs(rb) ? 0.0 : 0.5);
+        if (kw != NULL) {
+            /* the eyes' offsets are D apart (mod 1); r_L - r_R = D */
+            const double D = (ol[c] - orr[c]) - floor(ol[c] - orr[c] + 0.5);
+            const double sl = sharpness(l, c, kw), sr = sharpness(r, c, kw);
+            d[c] = ol[c] - (sl + sr > 0.0 ? D * sr / (sl + sr) : 0.5 * D);
+        } else {
+            /* shifted by the mean, the offsets are +h and -h; by the
+             * mean plus a half, +(h - 1/2) and -(h + 1/2): remainders
+             * ra or rb */
+            const double h = 0.5 * (ol[c] - orr[c]);
+            const double ra = h - floor(h + 0.5), rb = (h - 0.5) - floor(h);
+            d[c] = 0.5 * (ol[c] + orr[c]) +
+                   (fabs(ra) <= fabs(rb) ? 0.0 : 0.5);
+        }
         d[c] -= floor(d[c]);
     }
     vp_view_shift(m, d[0], d[1]);
@@ -367,8 +407,14 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     vpc->stereo_axis_policy = VP_STEREO_SHARED_AXIS;
     /* (the slice depends on the run-length index only, not on shifts) */
     ks = surface_slice(&vrend, rle, VP_ALIGN_SHARE);
-    if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR)
-        centre_middle(&vrend, &st.t[0].v, &st.t[1].v, ks);
+    if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR) {
+        int kw[2];
+        kw[0] = surface_slice(&vrend, rle, VP_SHARP_FROM);
+        kw[1] = surface_slice(&vrend, rle, VP_SHARP_TO);
+        centre_middle(&vrend, &st.t[0].v, &st.t[1].v, ks,
+                      vpc->stereo_reprojection == VP_REPROJECT_SUBPIXEL
+                          ? kw : NULL);
+    }
     /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
      * own misplacement, and a target grid left where the eye's own render
      * puts it keeps that render's resampling phases; on a shifted grid

@@ -229,8 +229,9 @@ static void quality_pass(double opacity, double bar_nearest,
     assert_true(worst_sbal <= bar_bal);
     assert_true(worst_bal <= bar_bal);
     assert_true(worst_bal_axis <= bar_bal);
-    /* sub-pixel's better eye gains more at yaw 0 (3.3-3.7 dB apart) */
-    assert_true(worst_sbal_axis <= 4.0);
+    /* (with the eyes' remainders split equally, sub-pixel's eyes were
+     * 3.3-3.6 dB apart at yaw 0: centre_middle weighs their sharpness) */
+    assert_true(worst_sbal_axis <= bar_bal);
     /* the re-projected eye costs a fraction of the rendered one */
     assert_true(worst_cost <= max_cost);
 }
@@ -321,11 +322,11 @@ static void test_quality_against_separate(void **state)
     NEED_BRAIN();
     /* measured: nearest 35.51, middle 38.71 dB worst; middle imbalance
      * 0.33 dB off-axis, 0.71 dB at yaws 0 and 90; right/left composites
-     * 0.36; subpixel 38.04, middle 40.95 dB worst; the left-eye mode's
-     * subpixel image at least 1.97 dB above nearest's, the middle eye's
-     * at least -0.57 dB (yaw 0's right eye, 41.60 against 42.18: there
-     * nearest gained 4.4 dB from the centred grid, subpixel 0.2) */
-    quality_pass(1.0, 35.0, 38.5, 1.0, 0.40, 37.5, 40.5, 1.5, -1.0);
+     * 0.36; subpixel 38.04, middle 40.94 dB worst, the middle eye's
+     * imbalance 0.38 dB off-axis, 0.32 dB at yaws 0 and 90 (3.64 with
+     * equal remainders); the left-eye mode's subpixel image at least
+     * 1.97 dB above nearest's, the middle eye's at least 1.44 dB */
+    quality_pass(1.0, 35.0, 38.5, 1.0, 0.40, 37.5, 40.5, 1.5, 1.0);
 }
 
 static void test_quality_translucent(void **state)
@@ -336,10 +337,12 @@ static void test_quality_translucent(void **state)
     assert_int_equal(tu_brain_create(0.2, NULL, &brain), VP_OK);
     /* measured: nearest 43.08, middle 44.75 dB worst; middle imbalance
      * 0.46 dB off-axis, 0.22 dB at yaws 0 and 90; subpixel 44.00, middle
-     * 47.27 dB worst; the left-eye mode's subpixel image at yaw 0 is
-     * 0.15 dB below nearest (45.84 against 45.99), every other eye
-     * 0.6-5.4 dB above (the middle eye's at least 1.00 dB) */
-    quality_pass(0.2, 42.5, 44.5, 1.0, 0.15, 43.5, 47.0, -0.5, 0.5);
+     * 47.23 dB worst, the middle eye's imbalance 0.70 dB off-axis, 0.92
+     * dB at yaws 0 and 90 (3.32 with equal remainders); the left-eye
+     * mode's subpixel image at yaw 0 is 0.15 dB below nearest (45.84
+     * against 45.99), every other eye 0.6-5.4 dB above (the middle eye's
+     * at least 1.14 dB) */
+    quality_pass(0.2, 42.5, 44.5, 1.0, 0.15, 43.5, 47.0, -0.5, 1.0);
     tu_brain_free(brain);
     brain = opaque;
 }
