@@ -408,12 +408,13 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
     /* (the slice depends on the run-length index only, not on shifts) */
     ks = surface_slice(&vrend, rle, VP_ALIGN_SHARE);
     if (middle && vpc->stereo_reprojection != VP_REPROJECT_LINEAR) {
-        int kw[2];
-        kw[0] = surface_slice(&vrend, rle, VP_SHARP_FROM);
-        kw[1] = surface_slice(&vrend, rle, VP_SHARP_TO);
-        centre_middle(&vrend, &st.t[0].v, &st.t[1].v, ks,
-                      vpc->stereo_reprojection == VP_REPROJECT_SUBPIXEL
-                          ? kw : NULL);
+        int kw[2], *sharp = NULL;
+        if (vpc->stereo_reprojection == VP_REPROJECT_SUBPIXEL) {
+            kw[0] = surface_slice(&vrend, rle, VP_SHARP_FROM);
+            kw[1] = surface_slice(&vrend, rle, VP_SHARP_TO);
+            sharp = kw;
+        }
+        centre_middle(&vrend, &st.t[0].v, &st.t[1].v, ks, sharp);
     }
     /* (not for VP_REPROJECT_SUBPIXEL: its shift corrects each pixel's
      * own misplacement, and a target grid left where the eye's own render
