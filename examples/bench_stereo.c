@@ -29,7 +29,11 @@
  * worst; V from the median times); yaw 45, where the eyes may fall on
  * different axes, is shown on its own.
  *
- * Usage: bench_stereo [-n reps] [-v] [-csv file] [-svg file] [-den path]
+ * Usage: bench_stereo [-n reps] [-t threads] [-v] [-csv file] [-svg file]
+ *                     [-den path]
+ * -t sets VP_NUM_THREADS for every render, pairs and single eyes alike
+ * (default 1); Vcpu then counts every thread's CPU time, the polling at
+ * the stereo pass's barrier included, and means little.
  * Defaults: bench_stereo.csv, bench_stereo.svg (current directory) and
  * $VOLPACK_SHARED/data/brainsmall.den (else the built-in phantom).
  */
@@ -137,7 +141,7 @@ static double median(const double *v, int n)
     return r;
 }
 
-/* Involuntary context switches of this (single-threaded) process. */
+/* Involuntary context switches of this process (all its threads). */
 static long ivcsw(void)
 {
     struct rusage ru;
@@ -166,8 +170,8 @@ static int failed_call(vpResult r, const char *what)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: bench_stereo [-n reps] [-v] [-csv file] "
-            "[-svg file] [-den path] [brainsmall.den]\n");
+    fprintf(stderr, "usage: bench_stereo [-n reps] [-t threads] [-v] "
+            "[-csv file] [-svg file] [-den path] [brainsmall.den]\n");
     exit(2);
 }
 
@@ -628,7 +632,7 @@ int main(int argc, char **argv)
     const char *den = NULL, *csv_path = "bench_stereo.csv";
     const char *svg_path = "bench_stereo.svg", *vol = "brainsmall";
     char den_buf[4096];
-    int reps = 21, i, o, a, y, s, r, k;
+    int reps = 21, threads = 1, i, o, a, y, s, r, k;
     Cfg cfg[NCFG];
     double pt[NOPAC][NANG][NPAIR][2];
     double copy[NOPAC][NANG], t0;
@@ -639,6 +643,10 @@ int main(int argc, char **argv)
         if (!strcmp(argv[i], "-n") && i + 1 < argc) {
             reps = atoi(argv[++i]);
             if (reps < 1)
+                usage();
+        } else if (!strcmp(argv[i], "-t") && i + 1 < argc) {
+            threads = atoi(argv[++i]);
+            if (threads < 1)
                 usage();
         } else if (!strcmp(argv[i], "-csv") && i + 1 < argc) {
             csv_path = argv[++i];
@@ -685,14 +693,15 @@ int main(int argc, char **argv)
     SCENE(ref_shading(&scene));
     SCENE(ref_view(&scene));
     CHECK(vpSetImage(vpc, one_l, IMG, IMG, IMG, VP_LUMINANCE));
+    CHECK(vpSeti(vpc, VP_NUM_THREADS, threads));
 
     printf("# bench_stereo: %s %dx%dx%d, %dx%d VP_LUMINANCE, "
            "VP_MAX_RAY_OPACITY 0.95, %d timed reps after 1 warm-up, "
-           "configurations interleaved\n# times in ms (medians), V = 1 - "
+           "%d thread%s, configurations interleaved\n# times in ms (medians), V = 1 - "
            "(Tpair - Tleft)/Tright, Vnw without warp time, Vcpu from CPU "
            "time; ok%% = share of samples not switched out; quality vs "
            "VP_STEREO_SEPARATE\n", vol, scene.xlen, scene.ylen, scene.zlen,
-           IMG, IMG, reps);
+           IMG, IMG, reps, threads, threads == 1 ? "" : "s");
 
     for (o = 0; o < NOPAC; o++) {
         double op = opacities[o];
