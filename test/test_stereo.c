@@ -338,7 +338,7 @@ static void test_quality_translucent(void **state)
     /* measured: nearest 43.08, middle 44.75 dB worst; middle imbalance
      * 0.46 dB off-axis, 0.22 dB at yaws 0 and 90; subpixel 44.00, middle
      * 47.23 dB worst, the middle eye's imbalance 0.70 dB off-axis, 0.92
-     * dB at yaws 0 and 90 (3.32 with equal remainders); the left-eye
+     * dB at yaws 0 and 90 (3.31 with equal remainders); the left-eye
      * mode's subpixel image at yaw 0 is 0.15 dB below nearest (45.84
      * against 45.99), every other eye 0.6-5.4 dB above (the middle eye's
      * at least 1.14 dB) */
