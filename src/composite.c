@@ -420,7 +420,13 @@ flush_body(vpStereoTargets *st, vpEyeTarget *t, const int CH)
     for (n = 0; n < t->nopen; n++) {
         const uint32_t idx = t->open[n];
         float *sg = t->seg + (size_t)idx * SS;
-        int64_t r = (int64_t)((double)idx * invW);
+        int64_t r;
+        /* a segment closed early (close_if_full) stays listed, emptied:
+         * opacity 0 and, as a segment only ever takes samples of opacity
+         * above 0, every lane 0 (on opaque brainsmall 85 % of the list) */
+        if (!(sg[CH] > 0.0f))
+            continue;
+        r = (int64_t)((double)idx * invW);
         if (r * W > (int64_t)idx)
             r--;
         else if ((r + 1) * W <= (int64_t)idx)
