@@ -57,19 +57,23 @@ static int thread_count(void)
     return n;
 }
 
-/* thread_count() once it has come down to want, or after 5 s.  A joined
- * thread's task can still be listed for a moment: pthread_join returns
- * when the kernel clears the thread's id, on its way out, and under
- * valgrind the rest of the exit takes longer (the helgrind run of CI saw
- * one thread too many right after vpDestroyContext).  A test's base
- * count is taken settled too (want 1: the test program's own thread),
- * lest a thread of the test before it still be listed. */
+/* thread_count() once two listings in a row give want, or after 5 s.  A
+ * joined thread's task can still be listed for a moment: pthread_join
+ * returns when the kernel clears the thread's id, on its way out, and
+ * under valgrind the rest of the exit takes longer (the helgrind run of
+ * CI saw one thread too many right after vpDestroyContext).  And a
+ * listing made while a task leaves can also miss one that stays (readdir
+ * of a directory that changes meanwhile: make distcheck, its tests run
+ * two at a time, once counted 2 threads where 3 were left).  A test's
+ * base count is taken settled too (want 1: the test program's own
+ * thread), lest a thread of the test before it still be listed. */
 static int thread_count_settled(int want)
 {
-    int n = thread_count();
-    for (int i = 0; i < 5000 && n > want; i++) {
+    int n = thread_count(), same = n == want;
+    for (int i = 0; i < 5000 && same < 2; i++) {
         usleep(1000);
         n = thread_count();
+        same = n == want ? same + 1 : 0;
     }
     return n;
 }
