@@ -455,7 +455,7 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             double slu, double slv, int su)
 {
     int e, remap = 0;
-    const int kk = ka->v->k_ascending ? k : ka->v->kcount - 1 - k;
+    const int kk = vp_view_slice(ka->v, k);
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         const double tu = t->v.shear_i * k + t->v.trans_i;

@@ -193,13 +193,13 @@ void vp_shadow_slice(const vpKArgs *ka, vpShadow *sh, int kk)
 {
     const vpView *v = ka->v;
     const int I = sh->icount, J = sh->jcount, W = sh->view.width;
-    const int k = v->k_ascending ? kk : v->kcount - 1 - kk;
+    const int k = vp_view_slice(v, kk);
     int su, sv, i, j;
     float fu, fv;
 
     if (kk - sh->bias >= 0) {
         const int ks = kk - sh->bias;
-        accumulate(ka, sh, v->k_ascending ? ks : v->kcount - 1 - ks);
+        accumulate(ka, sh, vp_view_slice(v, ks));
     }
     /* voxel i of slice k sits fu past buffer pixel su+i (and fv below
      * sv+j): read the buffer there */

@@ -171,7 +171,7 @@ static int same_axis(const vpContext *vpc, const vpMatrix4 vm,
 static void slice_offset(const vpView *r, const vpView *t, int kk,
                          double o[2])
 {
-    const int k = r->k_ascending ? kk : r->kcount - 1 - kk;
+    const int k = vp_view_slice(r, kk);
     o[0] = t->trans_i - r->trans_i + k * (t->shear_i - r->shear_i);
     o[1] = t->trans_j - r->trans_j + k * (t->shear_j - r->shear_j);
 }
@@ -192,7 +192,7 @@ static double sharpness(const vpView *t, int c, const int kw[2])
     double s = 0.0;
     int kk;
     for (kk = kw[0]; kk <= kw[1]; kk++) {
-        const int k = t->k_ascending ? kk : t->kcount - 1 - kk;
+        const int k = vp_view_slice(t, kk);
         const double u = c ? t->trans_j + k * t->shear_j
                            : t->trans_i + k * t->shear_i;
         s += fabs(1.0 - 2.0 * (u - floor(u)));
@@ -263,7 +263,7 @@ static int surface_slice(const vpView *v, const vpRLE *rle, double share)
     if (total == 0)
         return 0;
     for (kk = 0; kk < v->kcount; kk++) {
-        const size_t k = (size_t)(v->k_ascending ? kk : v->kcount - 1 - kk);
+        const size_t k = (size_t)vp_view_slice(v, kk);
         seen += rle->scan_data[(k + 1) * J] - rle->scan_data[k * J];
         if ((double)seen >= share * (double)total)
             return kk;

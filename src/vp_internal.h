@@ -341,6 +341,11 @@ void vp_screen_matrix(const vpContext *vpc, const vpMatrix4 view,
 vpResult vp_factor_view(const vpContext *vpc, const vpMatrix4 vm,
                         int axis, vpView *out);
 void vp_view_shift(vpView *v, double du, double dv);
+/* The slice index k of the kk-th slice in compositing order. */
+static inline int vp_view_slice(const vpView *v, int kk)
+{
+    return v->k_ascending ? kk : v->kcount - 1 - kk;
+}
 /* vp_axis_perm[axis][0..2]: the object axes (VP_X_AXIS..) that are i, j
  * and k when axis is the principal axis (view.c) */
 extern const int vp_axis_perm[3][3];
