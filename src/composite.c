@@ -339,9 +339,10 @@ vpResult vp_composite(vpContext *vpc, const vpView *v, const vpRLE *rle,
  * neighbouring rendered pixels, straight into the target.
  * ------------------------------------------------------------------- */
 
-/* a' = 1-(1-a)^r and a'/a, tabulated over a in [0,1]; the ratio tends to r
- * as a tends to 0, so no division by a small a is needed at run time. */
-static void corr_tables(float *corr_a, float *corr_r, double r)
+/* a' = 1-(1-a)^r and a'/a, tabulated over a in [0,1] as pairs (a', a'/a)
+ * so that one lookup interpolates both; the ratio tends to r as a tends
+ * to 0, so no division by a small a is needed at run time. */
+static void corr_table(float *corr, double r)
 {
     int i;
     for (i = 0; i <= VP_CORR_N + 1; i++) {
@@ -349,48 +350,61 @@ static void corr_tables(float *corr_a, float *corr_r, double r)
         double ap;
         if (a > 1.0) a = 1.0;
         ap = a >= 1.0 ? 1.0 : -expm1(r * log1p(-a));
-        corr_a[i] = (float)ap;
-        corr_r[i] = (float)(a > 1e-9 ? ap / a : r);
+        corr[2 * i] = (float)ap;
+        corr[2 * i + 1] = (float)(a > 1e-9 ? ap / a : r);
     }
 }
 
 static inline __attribute__((always_inline)) void
 correct(const vpEyeTarget *t, float *a, float *c, int ch)
 {
+    const float *tab = t->corr;
     float x = *a * VP_CORR_N;
     int i = (int)x, k;
     float f, r;
     if (i < 0) i = 0;
     if (i > VP_CORR_N) i = VP_CORR_N;
     f = x - i;
-    *a = t->corr_a[i] + f * (t->corr_a[i + 1] - t->corr_a[i]);
-    r = t->corr_r[i] + f * (t->corr_r[i + 1] - t->corr_r[i]);
+#if defined(__SSE2__)
+    {
+        /* both lanes at once, each the scalar t[i] + f * (t[i+1] - t[i]) */
+        const __m128 lo = _mm_loadl_pi(_mm_setzero_ps(),
+                                       (const __m64 *)(const void *)(tab + 2 * i));
+        const __m128 hi = _mm_loadl_pi(_mm_setzero_ps(),
+                                       (const __m64 *)(const void *)(tab + 2 * i + 2));
+        const __m128 v = _mm_add_ps(lo, _mm_mul_ps(_mm_set1_ps(f),
+                                                   _mm_sub_ps(hi, lo)));
+        *a = _mm_cvtss_f32(v);
+        r = _mm_cvtss_f32(_mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 1, 1, 1)));
+    }
+#else
+    *a = tab[2 * i] + f * (tab[2 * i + 2] - tab[2 * i]);
+    r = tab[2 * i + 1] + f * (tab[2 * i + 3] - tab[2 * i + 1]);
+#endif
     for (k = 0; k < ch; k++)
         c[k] *= r;
 }
 
-/* Composite every open segment of target t onto its pixel and empty it.
- * The open segments are listed as they open, so a flush costs what was
- * re-projected, not the size of the image. */
-/* Composite segment sg onto pixel ti of target t (unless it is opaque)
- * and empty the segment. */
+/* Composite segment sg onto target pixel px of target t, whose link is
+ * lk (unless it is opaque), and empty the segment.  (seg_onto: the same
+ * for the target pixel of index ti.) */
 static inline __attribute__((always_inline)) void
-seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
-         const int CH)
+seg_onto_px(vpStereoTargets *st, vpEyeTarget *t, float *sg, float *px,
+            uint32_t *lk, const int CH)
 {
     const int PS = CH + 1;
     int c;
-    if (t->ib->lnk[ti] == 0 && sg[CH] > 0.0f) {
-        float a = sg[CH], col[3], *px, tt;
+    if (*lk == 0 && sg[CH] > 0.0f) {
+        float a = sg[CH], col[3], tt;
         for (c = 0; c < CH; c++)
             col[c] = sg[c];
         if (t->correct)
             correct(t, &a, col, CH);
-        px = t->ib->pix + ti * PS;
         tt = 1.0f - px[CH];
         if (t->racc != NULL) {
             /* the pixel's offset: the mean of its segments', weighted
              * like their colours (by the opacity each adds) */
+            const size_t ti = (size_t)(lk - t->ib->lnk);
             const size_t si = (size_t)(sg - t->seg) / (size_t)PS;
             const float w = a * tt;
             t->racc[2 * ti] += w * t->sres[2 * si];
@@ -401,12 +415,22 @@ seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
         px[CH] += a * tt;
         t->composites++;
         if (px[CH] >= st->max_opacity)
-            t->ib->lnk[ti] = 1;
+            *lk = 1;
     }
     for (c = 0; c <= CH; c++)
         sg[c] = 0.0f;
 }
 
+static inline __attribute__((always_inline)) void
+seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
+         const int CH)
+{
+    seg_onto_px(st, t, sg, t->ib->pix + ti * (CH + 1), t->ib->lnk + ti, CH);
+}
+
+/* Composite every open segment of target t onto its pixel and empty it.
+ * The open segments are listed as they open, so a flush costs what was
+ * re-projected, not the size of the image. */
 static inline __attribute__((always_inline)) void
 flush_body(vpStereoTargets *st, vpEyeTarget *t, const int CH)
 {
@@ -509,36 +533,43 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
         /* the rendered columns p whose target pixel p + qoff exists */
         t->cmin = -t->qoff;
         t->cmax = t->ib->width - 1 - t->qoff;
+        t->tpix0 = t->ib->pix;
+        t->tlnk0 = t->ib->lnk;
+        t->tw = t->ib->width;
+        t->th = t->ib->height;
     }
 }
 
 /* Per intermediate row: the target rows and segment row.  The column
- * offsets and valid ranges only change per slice (vp_stereo_slice). */
-static inline void vp_stereo_row(vpStereoTargets *st, int row, int su,
-                                 const int NE)
+ * offsets and valid ranges only change per slice, and the target image's
+ * geometry is copied next to them there (vp_stereo_slice): every row
+ * with a voxel comes here, 5 700 times an eye on brainsmall. */
+static inline void
+vp_stereo_row(vpStereoTargets *st, int row, int su, const int NE,
+              const int CH)
 {
-    const int PS = st->channels + 1;
+    const int PS = CH + 1;
     int e;
     for (e = 0; e < NE; e++) {
         vpEyeTarget *t = &st->t[e];
         const int tq = row + t->rowoff;
-        if (tq < 0 || tq >= t->ib->height) {
+        if ((unsigned)tq >= (unsigned)t->th) {
             t->pmin = 1;        /* no target row: every column is full */
             t->pmax = 0;
-            t->tlnk = t->ib->lnk;
-            t->trow = t->ib->pix;
+            t->tlnk = t->tlnk0;
+            t->trow = t->tpix0;
         } else {
             t->pmin = t->cmin;
             t->pmax = t->cmax;
-            t->trow = t->ib->pix + (size_t)tq * t->ib->width * PS;
-            t->tlnk = t->ib->lnk + (size_t)tq * t->ib->width;
+            t->trow = t->tpix0 + (size_t)tq * t->tw * PS;
+            t->tlnk = t->tlnk0 + (size_t)tq * t->tw;
         }
         if (!st->linear) {
-            t->srow = t->seg + ((size_t)row * st->width + su) * PS;
-            t->rowbase = (uint32_t)((size_t)row * st->width + su);
+            const size_t rb = (size_t)row * st->width + su;
+            t->srow = t->seg + rb * PS;
+            t->rowbase = (uint32_t)rb;
         }
     }
-    st->row_su = su;
 }
 
 /* The run of rendered pixels from p (this row) through which target t
@@ -549,21 +580,36 @@ static inline void vp_stereo_row(vpStereoTargets *st, int row, int su,
  * when the offset changes.  Nearest: a target pixel that the open
  * segment would make opaque gets that segment now, which makes it opaque
  * (as the exact render would have at that sample) and its links valid. */
+/* (Closing a segment, out of line so that the compositing loop keeps its
+ * registers, with one copy per channel count so that neither tests it:
+ * about 8 000 closes a left-eye pair of brainsmall at O=1.0.) */
 static __attribute__((noinline)) void
-seg_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
+seg_close1(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
 {
-    float *sg = t->srow + (size_t)p * (st->channels + 1);
-    const size_t ti = (size_t)(t->tlnk - t->ib->lnk) + q;
-    if (st->channels == 1)
-        seg_onto(st, t, sg, ti, 1);
+    seg_onto_px(st, t, t->srow + (size_t)p * 2, t->trow + (size_t)q * 2,
+                t->tlnk + q, 1);
+}
+
+static __attribute__((noinline)) void
+seg_close3(vpStereoTargets *st, vpEyeTarget *t, int p, int q)
+{
+    seg_onto_px(st, t, t->srow + (size_t)p * 4, t->trow + (size_t)q * 4,
+                t->tlnk + q, 3);
+}
+
+static inline __attribute__((always_inline)) void
+seg_close(vpStereoTargets *st, vpEyeTarget *t, int p, int q, const int CH)
+{
+    if (CH == 1)
+        seg_close1(st, t, p, q);
     else
-        seg_onto(st, t, sg, ti, 3);
+        seg_close3(st, t, p, q);
 }
 
 static inline int target_close(vpStereoTargets *st, vpEyeTarget *t, int p,
-                               int q)
+                               int q, const int CH)
 {
-    seg_close(st, t, p, q);
+    seg_close(st, t, p, q, CH);
     if (t->tlnk[q] == 0)
         return 0;               /* rounding: not opaque after all */
     return opaque_run(t->tlnk, q, t->ib->width);
@@ -581,7 +627,7 @@ close_if_full(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
     const float ta = t->trow[(size_t)q * (CH + 1) + CH];
     const float sa = t->srow[(size_t)p * (CH + 1) + CH];
     if (ta + sa * (1.0f - ta) >= st->max_opacity)
-        seg_close(st, t, p, q);
+        seg_close(st, t, p, q, CH);
 }
 
 static inline __attribute__((always_inline)) int
@@ -601,7 +647,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
     sa = t->srow[(size_t)p * (CH + 1) + CH];
     if (!(ta + sa * (1.0f - ta) >= st->max_opacity))
         return 0;
-    return target_close(st, t, p, q);
+    return target_close(st, t, p, q, CH);
 }
 
 /* Linear: reload the four voxels with each target eye's own opacity
@@ -646,6 +692,11 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
         }                                                                  \
     } while (0)
 
+#if defined(__SSE2__)
+static const float vp_ones4[4] __attribute__((aligned(16))) = {
+    1.0f, 1.0f, 1.0f, 1.0f };
+#endif
+
 /* Grey left eye: "over" of one sample into rendered pixel px and into
  * its open segment sg in one pass, as the four lanes (pixel colour,
  * opacity, segment colour, opacity) of one vector.  Lane by lane the same
@@ -660,10 +711,19 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
 #if defined(__SSE2__)
     __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)px);
     v = _mm_loadh_pi(v, (const __m64 *)(void *)sg);
-    *opens = sg[1] == 0.0f;
     {
-        const __m128 a = _mm_shuffle_ps(v, v, _MM_SHUFFLE(3, 3, 1, 1));
-        const __m128 t = _mm_sub_ps(_mm_set1_ps(1.0f), a);
+        /* an empty segment's opacity is +0 (a segment only takes
+         * samples of opacity above 0): its bits are 0, tested without
+         * a float compare and its unordered case */
+        uint32_t b_;
+        memcpy(&b_, sg + 1, sizeof(b_));
+        *opens = b_ == 0;
+    }
+    {
+        /* (pshufd: one instruction where shufps needs a copy first) */
+        const __m128 a = _mm_castsi128_ps(_mm_shuffle_epi32(
+            _mm_castps_si128(v), _MM_SHUFFLE(3, 3, 1, 1)));
+        const __m128 t = _mm_sub_ps(_mm_load_ps(vp_ones4), a);
         const __m128 s = _mm_setr_ps(cc, aa, cc, aa);
         v = _mm_add_ps(v, _mm_mul_ps(s, t));
     }
@@ -1190,11 +1250,10 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
                 vpc->stereo_corr_ratio[e] = 0.0;
             }
             if (vpc->stereo_corr_ratio[e] != Lt / Lr) {
-                corr_tables(tab, tab + n, Lt / Lr);
+                corr_table(tab, Lt / Lr);
                 vpc->stereo_corr_ratio[e] = Lt / Lr;
             }
-            t->corr_a = tab;
-            t->corr_r = tab + n;
+            t->corr = tab;
         }
     }
     {

@@ -136,8 +136,22 @@
  * the per-sample loop tests neither flag and holds two fewer values: 2-4 %
  * fewer instructions per render (more in stereo, whose loop has more
  * values live).  A skip over opaque pixels ends the chunk (q = -1). */
+#undef HP_PRE_
+#undef HP_IN_
+#if KSTEREO
+/* every pass of a chunk's loop sets have_prev, which only code after the
+ * chunk reads: set once, it leaves the stereo loop a register (stored
+ * per sample it was one of the loop's spills); the mono loop keeps it
+ * per sample, with which gcc 12 allocates its registers better */
+#define HP_PRE_ have_prev = 1;
+#define HP_IN_
+#else
+#define HP_PRE_
+#define HP_IN_ have_prev = 1;
+#endif
 #undef CHUNK_
 #define CHUNK_(TZ, BZ)                                                     \
+HP_PRE_                                                                    \
 for (q = 0; q < n; q++) {                                                  \
     float cta = 0, ctc[KCH], cba = 0, cbc[KCH];                            \
     if (PIXEL_OPAQUE(p)) {                                                 \
@@ -150,7 +164,7 @@ for (q = 0; q < n; q++) {                                                  \
         RELOAD_PREV(tm, tb, td0, td, prt, pta, ptc, LOAD_T);               \
         RELOAD_PREV(bm, bb, bd0, bd, prb, pba, pbc, LOAD_B);               \
         p++;                                                               \
-        have_prev = 1;                                                     \
+        HP_IN_                                                             \
         q = -1;             /* chunk consumed: restart */                  \
         break;                                                             \
     }                                                                      \
@@ -164,7 +178,7 @@ for (q = 0; q < n; q++) {                                                  \
     pta = cta; pba = cba;                                                  \
     prt = crt; prb = crb;                                                  \
     for (ch = 0; ch < KCH; ch++) { ptc[ch] = ctc[ch]; pbc[ch] = cbc[ch]; } \
-    have_prev = 1;                                                         \
+    HP_IN_                                                                 \
     p++;                                                                   \
 }
 
@@ -281,7 +295,7 @@ static void KNAME(vpKArgs *ka)
 #if KSTEREO
             int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */
             /* (a row that gets here has a voxel: see scan_data above) */
-            vp_stereo_row(st, sv + j, su, NEYES);
+            vp_stereo_row(st, sv + j, su, NEYES, KCH);
             float *const srow0 = st->t[0].srow;
             /* the left eye's segment row as a byte offset from its pixel
              * row (two allocations: as integers, not a pointer

@@ -427,7 +427,7 @@ typedef struct {
     uint32_t rowbase;           /* index of the current row's first pixel */
     int nu, nv, started;
     int correct;                /* the eyes' opacity corrections differ */
-    const float *corr_a, *corr_r;   /* VP_CORR_N + 2 entries each */
+    const float *corr;  /* VP_CORR_N + 2 pairs (a', a'/a): correct() */
     long long composites;       /* composites into ib */
     /* linear: this slice's bilinear weights, integer pixel offset from
      * the rendered slice, and depth cue */
@@ -438,6 +438,9 @@ typedef struct {
     float *trow;
     uint32_t *tlnk;
     int qoff, pmin, pmax, cmin, cmax, rowoff;
+    float *tpix0;               /* ib's pixels, links and size, copied */
+    uint32_t *tlnk0;
+    int tw, th;
     float *srow;                /* nearest: segments of the rendered row */
     /* VP_REPROJECT_SUBPIXEL (both NULL otherwise): this slice's offset
      * left over from the rounding to whole pixels (u, v), each segment's
@@ -453,7 +456,6 @@ struct vpStereoTargets {
                                    met when a target row offset changes */
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
-    int row_su;                 /* first column of the current slice row */
     double max_opacity;
     float min_opacity;
     vpEyeTarget t[2];
