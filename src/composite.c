@@ -741,6 +741,45 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
 #endif
 }
 
+/* Middle eye, grey: "over" of one sample into the open segments sg0 and
+ * sg1 of the two targets in one pass, the four lanes (colour, opacity of
+ * each) of one vector, lane by lane SEG_ADD's IEEE single operations;
+ * *o0, *o1: whether each segment was empty (opens).  (close_if_full's
+ * two tests done on the same vector cost more, measured.) */
+static inline __attribute__((always_inline)) void
+fused_seg2(float *sg0, float *sg1, float cc, float aa, int *o0, int *o1)
+{
+#if defined(__SSE2__)
+    __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)sg0);
+    v = _mm_loadh_pi(v, (const __m64 *)(void *)sg1);
+    {
+        /* (empty: opacity +0, see fused_g1) */
+        uint32_t b0, b1;
+        memcpy(&b0, sg0 + 1, sizeof(b0));
+        memcpy(&b1, sg1 + 1, sizeof(b1));
+        *o0 = b0 == 0;
+        *o1 = b1 == 0;
+    }
+    {
+        const __m128 a = _mm_castsi128_ps(_mm_shuffle_epi32(
+            _mm_castps_si128(v), _MM_SHUFFLE(3, 3, 1, 1)));
+        const __m128 t = _mm_sub_ps(_mm_load_ps(vp_ones4), a);
+        const __m128 s = _mm_setr_ps(cc, aa, cc, aa);
+        v = _mm_add_ps(v, _mm_mul_ps(s, t));
+    }
+    _mm_storel_pi((__m64 *)(void *)sg0, v);
+    _mm_storeh_pi((__m64 *)(void *)sg1, v);
+#else
+    const float t0 = 1.0f - sg0[1], t1 = 1.0f - sg1[1];
+    *o0 = sg0[1] == 0.0f;
+    *o1 = sg1[1] == 0.0f;
+    sg0[0] += cc * t0;
+    sg0[1] += aa * t0;
+    sg1[0] += cc * t1;
+    sg1[1] += aa * t1;
+#endif
+}
+
 /* The segment of pixel p of target t opens: list it, and with
  * VP_REPROJECT_SUBPIXEL note this slice's sub-pixel offset, the segment's
  * (its first sample is usually the one that counts most: an offset
@@ -812,12 +851,68 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
     return s;
 }
 
+/* Middle eye (two targets, no rendered image): whether each target
+ * takes a sample at p (*tk0, *tk1), and when neither does, the pixels
+ * from p that both can skip (*s; returns 1).  Unlike target_run this
+ * never closes a segment: every sample the middle eye delivers is
+ * followed by close_if_full, and a flush empties what it composites, so
+ * an open segment that would fill its target pixel has been closed
+ * already (the images are those of target_run, byte for byte). */
+static inline __attribute__((always_inline)) int
+mid_run(vpEyeTarget *t, int p, int in)
+{
+    if (in)
+        return opaque_run(t->tlnk, p + t->qoff, t->tw);
+    return p < t->pmin ? t->pmin - p : INT_MAX / 2;
+}
+
+static inline __attribute__((always_inline)) int
+mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
+{
+    vpEyeTarget *t0 = &st->t[0], *t1 = &st->t[1];
+    const int in0 = p >= t0->pmin && p <= t0->pmax;
+    const int in1 = p >= t1->pmin && p <= t1->pmax;
+    const int k0 = in0 && t0->tlnk[p + t0->qoff] == 0;
+    const int k1 = in1 && t1->tlnk[p + t1->qoff] == 0;
+    int r0, r1;
+    *tk0 = k0;
+    *tk1 = k1;
+    if (k0 || k1)
+        return 0;
+    r0 = mid_run(t0, p, in0);
+    r1 = mid_run(t1, p, in1);
+    *s = r0 < r1 ? r0 : r1;
+    return 1;
+}
+
 /* the common case, a rendered pixel still taking samples, stays inline;
  * the run found is kept for OPAQUE_RUN, which always follows */
 #define PIXEL_OPAQUE(p)                                                    \
     ((!direct || lnk[p] != 0) &&                                           \
      (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH, NEYES)) != 0)
 #define OPAQUE_RUN(p) skip_s_
+
+/* Middle eye, grey, after mid_skip at p (tk0_, tk1_): SEG_DELIVER's
+ * work, both segments at once when both targets take the sample. */
+#define MID_DELIVER(p)                                                     \
+    do {                                                                   \
+        if (tk0_ && tk1_) {                                                \
+            int o0_, o1_;                                                  \
+            fused_seg2(st->t[0].srow + (size_t)(p) * 2,                    \
+                       st->t[1].srow + (size_t)(p) * 2, cc_[0], aa_,       \
+                       &o0_, &o1_);                                        \
+            if (o0_)                                                       \
+                SEG_OPENS(&st->t[0], (p));                                 \
+            if (o1_)                                                       \
+                SEG_OPENS(&st->t[1], (p));                                 \
+            close_if_full(st, &st->t[0], (p), KCH);                        \
+            close_if_full(st, &st->t[1], (p), KCH);                        \
+        } else {                                                           \
+            vpEyeTarget *t_ = &st->t[tk0_ ? 0 : 1];                        \
+            SEG_ADD(t_, t_->srow, (p));                                    \
+            close_if_full(st, t_, (p), KCH);                               \
+        }                                                                  \
+    } while (0)
 
 /* Nearest.  While the rendered pixel is still taking samples its segment
  * takes them too, unchecked: the target pixel changes only at a flush,
@@ -851,7 +946,7 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
                     st->t[0].tlnk[(p) + st->t[0].qoff] == 0)               \
                     close_if_full(st, &st->t[0], (p), KCH);                \
             } else {                                                       \
-                SEG_DELIVER(p, CHECKED);                                   \
+                DELIVER_(p, CHECKED);                                      \
             }                                                              \
         } else if (aa_ > minop && direct && lnk[p] == 0) {                 \
             /* VP_MIN_VOXEL_OPACITY < 0: the rendered pixel takes a        \
@@ -867,6 +962,8 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 
 /* one kernel set per target count: the left eye has one target, the
  * middle eye two, and a constant count unrolls the per-target loops */
+#define DELIVER_(p, CHECKED) SEG_DELIVER(p, CHECKED)
+
 #define KNAME compsl_g1
 #define KCH 1
 #define KSHADE 0
@@ -917,11 +1014,36 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define KEYES 1
 #include "composite_body.h"
 
+/* The middle eye's grey kernels: mid_skip's tests, kept for MID_DELIVER,
+ * and both segments in one pass (fused_seg2) */
+#undef MID2_
+#define MID2_ (KCH == 1)
+#undef PIXEL_OPAQUE
+#define PIXEL_OPAQUE(p)                                                    \
+    (MID2_ ? mid_skip(st, (p), &tk0_, &tk1_, &skip_s_) :                   \
+     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH, NEYES)) != 0)
+#undef DELIVER_
+#define DELIVER_(p, CHECKED)                                               \
+    do {                                                                   \
+        if (MID2_ && (CHECKED))                                            \
+            MID_DELIVER(p);                                                \
+        else                                                               \
+            SEG_DELIVER(p, CHECKED);                                       \
+    } while (0)
+
 #define KNAME compsm_g1
 #define KCH 1
 #define KSHADE 0
 #define KSTEREO 1
 #define KEYES 2
+#include "composite_body.h"
+
+#define KNAME compsm_g1_r4
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 1
+#define KEYES 2
+#define KREC4 1
 #include "composite_body.h"
 
 #define KNAME compsm_gn
@@ -959,6 +1081,10 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
 #define KEYES 2
 #include "composite_body.h"
 
+#undef PIXEL_OPAQUE
+#define PIXEL_OPAQUE(p)                                                    \
+    ((!direct || lnk[p] != 0) &&                                           \
+     (skip_s_ = skip_run(st, lnk, (p), lnk_end, direct, KCH, NEYES)) != 0)
 #undef SAMPLE_AND_COMPOSITE
 #undef SAMPLE_AND_COMPOSITE_CHECKED
 /* Linear: every sample, re-sampled with the target's own weights, goes
@@ -1264,6 +1390,8 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
                                         [vpc->color_channels == 3];
         if (kernel == compsl_g1 && rec4(vpc))
             kernel = compsl_g1_r4;
+        else if (kernel == compsm_g1 && rec4(vpc))
+            kernel = compsm_g1_r4;
         const int n = band_threads(vpc, ka->ib);
         const int r = n > 1 ? stereo_bands(vpc, ka, kernel, n) : -1;
         if (r == 0)

@@ -294,6 +294,11 @@ static void KNAME(vpKArgs *ka)
                 continue;
 #if KSTEREO
             int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */
+#if KEYES == 2
+            int tk0_ = 0, tk1_ = 0; /* middle eye: the targets taking p */
+            (void)tk0_;
+            (void)tk1_;
+#endif
             /* (a row that gets here has a voxel: see scan_data above) */
             vp_stereo_row(st, sv + j, su, NEYES, KCH);
             float *const srow0 = st->t[0].srow;
