@@ -697,28 +697,18 @@ static const float vp_ones4[4] __attribute__((aligned(16))) = {
     1.0f, 1.0f, 1.0f, 1.0f };
 #endif
 
-/* Grey left eye: "over" of one sample into rendered pixel px and into
- * its open segment sg in one pass, as the four lanes (pixel colour,
- * opacity, segment colour, opacity) of one vector.  Lane by lane the same
- * IEEE single operations in the same order as COMPOSITE_DIRECT and
- * SEG_ADD (a product, then a sum; no contraction), so the rendered eye
- * stays bit-identical to a mono render while the segment costs a few
- * instructions instead of a second scalar composite.  Returns whether
- * the pixel reached maxopf; *opens whether the segment was empty. */
-static inline __attribute__((always_inline)) int
-fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
+/* "over" of one grey sample (cc, aa) into two (colour, opacity) pairs,
+ * lo and hi, in one pass, as the four lanes of one vector.  Lane by lane
+ * the same IEEE single operations in the same order as COMPOSITE_DIRECT
+ * and SEG_ADD (a product, then a sum; no contraction), so that a rendered
+ * pixel stays bit-identical to a mono render's while a segment costs a
+ * few instructions instead of a second scalar composite. */
+static inline __attribute__((always_inline)) void
+over2_g1(float *lo, float *hi, float cc, float aa)
 {
 #if defined(__SSE2__)
-    __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)px);
-    v = _mm_loadh_pi(v, (const __m64 *)(void *)sg);
-    {
-        /* an empty segment's opacity is +0 (a segment only takes
-         * samples of opacity above 0): its bits are 0, tested without
-         * a float compare and its unordered case */
-        uint32_t b_;
-        memcpy(&b_, sg + 1, sizeof(b_));
-        *opens = b_ == 0;
-    }
+    __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)lo);
+    v = _mm_loadh_pi(v, (const __m64 *)(void *)hi);
     {
         /* (pshufd: one instruction where shufps needs a copy first) */
         const __m128 a = _mm_castsi128_ps(_mm_shuffle_epi32(
@@ -727,57 +717,49 @@ fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
         const __m128 s = _mm_setr_ps(cc, aa, cc, aa);
         v = _mm_add_ps(v, _mm_mul_ps(s, t));
     }
-    _mm_storel_pi((__m64 *)(void *)px, v);
-    _mm_storeh_pi((__m64 *)(void *)sg, v);
-    return px[1] >= maxopf;
+    _mm_storel_pi((__m64 *)(void *)lo, v);
+    _mm_storeh_pi((__m64 *)(void *)hi, v);
 #else
-    const float t = 1.0f - px[1], u = 1.0f - sg[1];
-    *opens = sg[1] == 0.0f;
-    px[0] += cc * t;
-    px[1] += aa * t;
-    sg[0] += cc * u;
-    sg[1] += aa * u;
-    return px[1] >= maxopf;
+    const float t = 1.0f - lo[1], u = 1.0f - hi[1];
+    lo[0] += cc * t;
+    lo[1] += aa * t;
+    hi[0] += cc * u;
+    hi[1] += aa * u;
 #endif
 }
 
-/* Middle eye, grey: "over" of one sample into the open segments sg0 and
- * sg1 of the two targets in one pass, the four lanes (colour, opacity of
- * each) of one vector, lane by lane SEG_ADD's IEEE single operations;
- * *o0, *o1: whether each segment was empty (opens).  (close_if_full's
- * two tests done on the same vector cost more, measured.) */
+/* Whether a grey segment is empty: its opacity is +0 (a segment only
+ * takes samples of opacity above 0), so its bits are 0, tested without a
+ * float compare and its unordered case. */
+static inline __attribute__((always_inline)) int
+seg_empty_g1(const float *sg)
+{
+    uint32_t b;
+    memcpy(&b, sg + 1, sizeof(b));
+    return b == 0;
+}
+
+/* Grey left eye: a sample into rendered pixel px and its open segment sg
+ * at once.  Returns whether the pixel reached maxopf; *opens whether the
+ * segment was empty. */
+static inline __attribute__((always_inline)) int
+fused_g1(float *px, float *sg, float cc, float aa, float maxopf, int *opens)
+{
+    *opens = seg_empty_g1(sg);
+    over2_g1(px, sg, cc, aa);
+    return px[1] >= maxopf;
+}
+
+/* Middle eye, grey: a sample into the open segments sg0 and sg1 of the
+ * two targets at once; *o0, *o1: whether each was empty (opens).
+ * (close_if_full's two tests done on the same vector cost more,
+ * measured.) */
 static inline __attribute__((always_inline)) void
 fused_seg2(float *sg0, float *sg1, float cc, float aa, int *o0, int *o1)
 {
-#if defined(__SSE2__)
-    __m128 v = _mm_loadl_pi(_mm_setzero_ps(), (const __m64 *)(void *)sg0);
-    v = _mm_loadh_pi(v, (const __m64 *)(void *)sg1);
-    {
-        /* (empty: opacity +0, see fused_g1) */
-        uint32_t b0, b1;
-        memcpy(&b0, sg0 + 1, sizeof(b0));
-        memcpy(&b1, sg1 + 1, sizeof(b1));
-        *o0 = b0 == 0;
-        *o1 = b1 == 0;
-    }
-    {
-        const __m128 a = _mm_castsi128_ps(_mm_shuffle_epi32(
-            _mm_castps_si128(v), _MM_SHUFFLE(3, 3, 1, 1)));
-        const __m128 t = _mm_sub_ps(_mm_load_ps(vp_ones4), a);
-        const __m128 s = _mm_setr_ps(cc, aa, cc, aa);
-        v = _mm_add_ps(v, _mm_mul_ps(s, t));
-    }
-    _mm_storel_pi((__m64 *)(void *)sg0, v);
-    _mm_storeh_pi((__m64 *)(void *)sg1, v);
-#else
-    const float t0 = 1.0f - sg0[1], t1 = 1.0f - sg1[1];
-    *o0 = sg0[1] == 0.0f;
-    *o1 = sg1[1] == 0.0f;
-    sg0[0] += cc * t0;
-    sg0[1] += aa * t0;
-    sg1[0] += cc * t1;
-    sg1[1] += aa * t1;
-#endif
+    *o0 = seg_empty_g1(sg0);
+    *o1 = seg_empty_g1(sg1);
+    over2_g1(sg0, sg1, cc, aa);
 }
 
 /* The segment of pixel p of target t opens: list it, and with
