@@ -943,7 +943,9 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
 #define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE_X(p, 1)
 
 /* one kernel set per target count: the left eye has one target, the
- * middle eye two, and a constant count unrolls the per-target loops */
+ * middle eye two, and a constant count unrolls the per-target loops.
+ * DELIVER_: a sample for the targets when the rendered pixel takes none
+ * (the middle eye's grey kernels redefine it, and PIXEL_OPAQUE, below) */
 #define DELIVER_(p, CHECKED) SEG_DELIVER(p, CHECKED)
 
 #define KNAME compsl_g1
@@ -1221,12 +1223,15 @@ shift_body(vpIntImage *ib, float *racc, float *rows, const int CH)
                 continue;
             }
 #endif
+            /* (summed in the grey vector's order, so that a colour image
+             * of grey data gets the grey image's bytes in every channel:
+             * test_grey_kernels_match_rgb) */
 #if defined(__GNUC__)
 #pragma GCC unroll 4
 #endif
             for (c = 0; c < PS; c++)
-                out[(size_t)x * PS + c] = w0 * r0[c] + w1 * r0[PS + c] +
-                                          w2 * r1[c] + w3 * r1[PS + c];
+                out[(size_t)x * PS + c] = (w0 * r0[c] + w2 * r1[c]) +
+                                          (w1 * r0[PS + c] + w3 * r1[PS + c]);
         }
         /* rotate: the next row's copy comes from rows not yet moved */
         {

@@ -453,6 +453,85 @@ static void test_subpixel_rgb(void **state)
     assert_int_equal(tu_brain_set_model(brain, 0), VP_OK);
 }
 
+/* The grey kernels' own paths (the left eye's fused pixel-and-segment
+ * composite, the middle eye's two segments at once and its skip test, the
+ * 4-byte-record kernels) against the general kernels: the same scene with
+ * the grey shade table copied into all three channels of an RGB lookup
+ * shader goes through the 3-channel kernels, which take none of those
+ * paths, and must give the grey images in every channel, byte for byte
+ * (as IEEE single arithmetic is the same lane by lane). */
+static void grey_matches_rgb(tu_brain *b)
+{
+    enum { NC = 3 * N };
+    static float rgb_table[(VP_NORM_MAX + 1) * 3];
+    static unsigned char g[2][N], c[2][NC];
+    static const int tyaws[] = { 30, 300 };
+    static const struct { int mode, reproj; } cfg[] = {
+        { VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST },
+        { VP_STEREO_LEFT_EYE, VP_REPROJECT_SUBPIXEL },
+        { VP_STEREO_MIDDLE_EYE, VP_REPROJECT_NEAREST },
+        { VP_STEREO_MIDDLE_EYE, VP_REPROJECT_SUBPIXEL },
+    };
+    vpContext *vpc = b->vpc;
+    int y, k, i, e;
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, 1.0), VP_OK);
+    for (y = 0; y < 2; y++) {
+        assert_int_equal(tu_brain_set_model(b, tyaws[y]), VP_OK);
+        for (i = 0; i <= VP_NORM_MAX; i++)
+            rgb_table[3 * i] = rgb_table[3 * i + 1] = rgb_table[3 * i + 2] =
+                b->shade_table[i];
+        for (k = 0; k < (int)(sizeof(cfg) / sizeof(cfg[0])); k++) {
+            int diff = 0;
+            assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, cfg[k].mode), VP_OK);
+            assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                    cfg[k].reproj), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, g[0], g[1]), VP_OK);
+            assert_int_equal(vpSetLookupShader(vpc, 3, 1, 0, rgb_table,
+                                               sizeof(rgb_table), 0, NULL,
+                                               0), VP_OK);
+            assert_int_equal(vpSetImage(vpc, c[0], TU_IMAGE_SIZE,
+                                        TU_IMAGE_SIZE, 3 * TU_IMAGE_SIZE,
+                                        VP_RGB), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, c[0], c[1]), VP_OK);
+            assert_int_equal(vpSetLookupShader(vpc, 1, 1, 0, b->shade_table,
+                                               sizeof(b->shade_table), 0,
+                                               NULL, 0), VP_OK);
+            assert_int_equal(vpSetImage(vpc, b->image, TU_IMAGE_SIZE,
+                                        TU_IMAGE_SIZE, TU_IMAGE_SIZE,
+                                        VP_LUMINANCE), VP_OK);
+            for (e = 0; e < 2; e++)
+                for (i = 0; i < N; i++)
+                    diff += (c[e][3 * i] != g[e][i]) +
+                            (c[e][3 * i + 1] != g[e][i]) +
+                            (c[e][3 * i + 2] != g[e][i]);
+            if (diff != 0)
+                print_message("# O=%.1f yaw %d mode %d reproj %d: %d "
+                              "bytes differ\n", b->opacity, tyaws[y],
+                              cfg[k].mode, cfg[k].reproj, diff);
+            assert_int_equal(diff, 0);
+            /* not a blank image */
+            for (i = 0; i < N && g[1][i] == 0; i++)
+                ;
+            assert_true(i < N);
+        }
+    }
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_LEFT_EYE), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                            VP_REPROJECT_NEAREST), VP_OK);
+    assert_int_equal(tu_brain_set_model(b, 0), VP_OK);
+}
+
+static void test_grey_kernels_match_rgb(void **state)
+{
+    tu_brain *t = NULL;
+    (void)state;
+    NEED_BRAIN();
+    grey_matches_rgb(brain);
+    assert_int_equal(tu_brain_create(0.2, NULL, &t), VP_OK);
+    grey_matches_rgb(t);
+    tu_brain_free(t);
+}
+
 /* Extremes: the largest angle, a tiny one, full opacity. */
 static void test_extremes(void **state)
 {
@@ -593,6 +672,7 @@ int main(void)
         cmocka_unit_test(test_reprojection_beats_copy),
         cmocka_unit_test(test_extremes),
         cmocka_unit_test(test_subpixel_rgb),
+        cmocka_unit_test(test_grey_kernels_match_rgb),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
