@@ -833,13 +833,8 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
     return s;
 }
 
-/* Middle eye (two targets, no rendered image): whether each target
- * takes a sample at p (*tk0, *tk1), and when neither does, the pixels
- * from p that both can skip (*s; returns 1).  Unlike target_run this
- * never closes a segment: every sample the middle eye delivers is
- * followed by close_if_full, and a flush empties what it composites, so
- * an open segment that would fill its target pixel has been closed
- * already (the images are those of target_run, byte for byte). */
+/* target_run's run for a target that takes no sample at p (in: p's
+ * target pixel exists, and so is opaque) */
 static inline __attribute__((always_inline)) int
 mid_run(vpEyeTarget *t, int p, int in)
 {
@@ -848,6 +843,13 @@ mid_run(vpEyeTarget *t, int p, int in)
     return p < t->pmin ? t->pmin - p : INT_MAX / 2;
 }
 
+/* Middle eye (two targets, no rendered image): whether each target
+ * takes a sample at p (*tk0, *tk1), and when neither does, the pixels
+ * from p that both can skip (*s; returns 1).  Unlike target_run this
+ * never closes a segment: every sample the middle eye delivers is
+ * followed by close_if_full, and a flush empties what it composites, so
+ * an open segment that would fill its target pixel has been closed
+ * already (the images are those of target_run, byte for byte). */
 static inline __attribute__((always_inline)) int
 mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
 {
