@@ -533,17 +533,11 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
         /* the rendered columns p whose target pixel p + qoff exists */
         t->cmin = -t->qoff;
         t->cmax = t->ib->width - 1 - t->qoff;
-        t->tpix0 = t->ib->pix;
-        t->tlnk0 = t->ib->lnk;
-        t->tw = t->ib->width;
-        t->th = t->ib->height;
     }
 }
 
 /* Per intermediate row: the target rows and segment row.  The column
- * offsets and valid ranges only change per slice, and the target image's
- * geometry is copied next to them there (vp_stereo_slice): every row
- * with a voxel comes here, 5 700 times an eye on brainsmall. */
+ * offsets and valid ranges only change per slice (vp_stereo_slice). */
 static inline void
 vp_stereo_row(vpStereoTargets *st, int row, int su, const int NE,
               const int CH)
@@ -553,16 +547,16 @@ vp_stereo_row(vpStereoTargets *st, int row, int su, const int NE,
     for (e = 0; e < NE; e++) {
         vpEyeTarget *t = &st->t[e];
         const int tq = row + t->rowoff;
-        if ((unsigned)tq >= (unsigned)t->th) {
+        if (tq < 0 || tq >= t->ib->height) {
             t->pmin = 1;        /* no target row: every column is full */
             t->pmax = 0;
-            t->tlnk = t->tlnk0;
-            t->trow = t->tpix0;
+            t->tlnk = t->ib->lnk;
+            t->trow = t->ib->pix;
         } else {
             t->pmin = t->cmin;
             t->pmax = t->cmax;
-            t->trow = t->tpix0 + (size_t)tq * t->tw * PS;
-            t->tlnk = t->tlnk0 + (size_t)tq * t->tw;
+            t->trow = t->ib->pix + (size_t)tq * t->ib->width * PS;
+            t->tlnk = t->ib->lnk + (size_t)tq * t->ib->width;
         }
         if (!st->linear) {
             const size_t rb = (size_t)row * st->width + su;
@@ -630,17 +624,33 @@ close_if_full(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
         seg_close(st, t, p, q, CH);
 }
 
+/* Whether target t takes a sample at rendered pixel p: its target pixel
+ * exists and is not opaque. */
+static inline __attribute__((always_inline)) int
+target_takes(const vpEyeTarget *t, int p)
+{
+    return p >= t->pmin && p <= t->pmax && t->tlnk[p + t->qoff] == 0;
+}
+
+/* The run from p through which target t takes nothing, when it takes
+ * nothing at p: outside its image, or its opaque target pixels. */
+static inline __attribute__((always_inline)) int
+target_full_run(vpEyeTarget *t, int p)
+{
+    if (p < t->pmin)
+        return t->pmin - p;
+    if (p > t->pmax)
+        return INT_MAX / 2;
+    return opaque_run(t->tlnk, p + t->qoff, t->ib->width);
+}
+
 static inline __attribute__((always_inline)) int
 target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
 {
     const int q = p + t->qoff;
     float ta, sa;
-    if (p < t->pmin)
-        return t->pmin - p;
-    if (p > t->pmax)
-        return INT_MAX / 2;
-    if (t->tlnk[q] != 0)
-        return opaque_run(t->tlnk, q, t->ib->width);
+    if (!target_takes(t, p))
+        return target_full_run(t, p);
     if (st->linear)
         return 0;
     ta = t->trow[(size_t)q * (CH + 1) + CH];
@@ -802,8 +812,7 @@ fused_seg2(float *sg0, float *sg1, float cc, float aa, int *o0, int *o1)
         int e_;                                                            \
         for (e_ = 0; e_ < NEYES; e_++) {                                   \
             vpEyeTarget *t_ = &st->t[e_];                                  \
-            if ((CHECKED) ? ((p) >= t_->pmin && (p) <= t_->pmax &&         \
-                             t_->tlnk[(p) + t_->qoff] == 0)                \
+            if ((CHECKED) ? target_takes(t_, (p))                          \
                           : target_run(st, t_, (p), KCH) == 0) {           \
                 SEG_ADD(t_, t_->srow, (p));                                \
                 close_if_full(st, t_, (p), KCH);                           \
@@ -833,16 +842,6 @@ skip_run(vpStereoTargets *st, uint32_t *lnk, int p, int end, int direct,
     return s;
 }
 
-/* target_run's run for a target that takes no sample at p (in: p's
- * target pixel exists, and so is opaque) */
-static inline __attribute__((always_inline)) int
-mid_run(vpEyeTarget *t, int p, int in)
-{
-    if (in)
-        return opaque_run(t->tlnk, p + t->qoff, t->tw);
-    return p < t->pmin ? t->pmin - p : INT_MAX / 2;
-}
-
 /* Middle eye (two targets, no rendered image): whether each target
  * takes a sample at p (*tk0, *tk1), and when neither does, the pixels
  * from p that both can skip (*s; returns 1).  Unlike target_run this
@@ -854,17 +853,14 @@ static inline __attribute__((always_inline)) int
 mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
 {
     vpEyeTarget *t0 = &st->t[0], *t1 = &st->t[1];
-    const int in0 = p >= t0->pmin && p <= t0->pmax;
-    const int in1 = p >= t1->pmin && p <= t1->pmax;
-    const int k0 = in0 && t0->tlnk[p + t0->qoff] == 0;
-    const int k1 = in1 && t1->tlnk[p + t1->qoff] == 0;
+    const int k0 = target_takes(t0, p), k1 = target_takes(t1, p);
     int r0, r1;
     *tk0 = k0;
     *tk1 = k1;
     if (k0 || k1)
         return 0;
-    r0 = mid_run(t0, p, in0);
-    r1 = mid_run(t1, p, in1);
+    r0 = target_full_run(t0, p);
+    r1 = target_full_run(t1, p);
     *s = r0 < r1 ? r0 : r1;
     return 1;
 }
@@ -925,9 +921,7 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
                     COMPOSITE_DIRECT(p, full_ = 1);                        \
                     SEG_ADD(&st->t[0], srow0, (p));                        \
                 }                                                          \
-                if (full_ && (p) >= st->t[0].pmin &&                       \
-                    (p) <= st->t[0].pmax &&                                \
-                    st->t[0].tlnk[(p) + st->t[0].qoff] == 0)               \
+                if (full_ && target_takes(&st->t[0], (p)))                 \
                     close_if_full(st, &st->t[0], (p), KCH);                \
             } else {                                                       \
                 DELIVER_(p, CHECKED);                                      \

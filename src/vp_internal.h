@@ -438,9 +438,6 @@ typedef struct {
     float *trow;
     uint32_t *tlnk;
     int qoff, pmin, pmax, cmin, cmax, rowoff;
-    float *tpix0;               /* ib's pixels, links and size, copied */
-    uint32_t *tlnk0;
-    int tw, th;
     float *srow;                /* nearest: segments of the rendered row */
     /* VP_REPROJECT_SUBPIXEL (both NULL otherwise): this slice's offset
      * left over from the rounding to whole pixels (u, v), each segment's
