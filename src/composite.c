@@ -414,7 +414,7 @@ seg_onto_px(vpStereoTargets *st, vpEyeTarget *t, float *sg, float *px,
             px[c] += col[c] * tt;
         px[CH] += a * tt;
         t->composites++;
-        if (px[CH] >= st->max_opacity)
+        if (px[CH] >= st->max_opacity_f)
             *lk = 1;
     }
     for (c = 0; c <= CH; c++)
@@ -620,7 +620,7 @@ close_if_full(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
     const int q = p + t->qoff;
     const float ta = t->trow[(size_t)q * (CH + 1) + CH];
     const float sa = t->srow[(size_t)p * (CH + 1) + CH];
-    if (ta + sa * (1.0f - ta) >= st->max_opacity)
+    if (ta + sa * (1.0f - ta) >= st->max_opacity_f)
         seg_close(st, t, p, q, CH);
 }
 
@@ -655,7 +655,7 @@ target_run(vpStereoTargets *st, vpEyeTarget *t, int p, const int CH)
         return 0;
     ta = t->trow[(size_t)q * (CH + 1) + CH];
     sa = t->srow[(size_t)p * (CH + 1) + CH];
-    if (!(ta + sa * (1.0f - ta) >= st->max_opacity))
+    if (!(ta + sa * (1.0f - ta) >= st->max_opacity_f))
         return 0;
     return target_close(st, t, p, q, CH);
 }
@@ -894,6 +894,18 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
         }                                                                  \
     } while (0)
 
+/* VP_HIDE_INT(x): x becomes a value the compiler cannot see through.  The
+ * rare paths of the left eye's sample (a segment opens, the pixel fills)
+ * index other rows by p; seen through, gcc 12 keeps such addresses as
+ * induction variables of the sample loop, one more value stepped in
+ * memory every sample and fewer registers for the rest (callgrind: 1.7 %
+ * fewer instructions per LEFT+NEAREST pair at O=1.0, 2.3 % at O=0.2). */
+#if defined(__GNUC__)
+#define VP_HIDE_INT(x) __asm__("" : "+r"(x))
+#else
+#define VP_HIDE_INT(x) ((void)0)
+#endif
+
 /* Nearest.  While the rendered pixel is still taking samples its segment
  * takes them too, unchecked: the target pixel changes only at a flush,
  * and a flush onto an opaque target pixel drops the segment, so checking
@@ -912,8 +924,11 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
                     full_ = fused_g1(px2_, (float *)((uintptr_t)px2_ +     \
                                                      sgoff),               \
                                      cc_[0], aa_, maxopf, &op_);           \
-                    if (op_)                                               \
-                        SEG_OPENS(&st->t[0], (p));                         \
+                    if (op_) {                                             \
+                        int ph_ = (p);                                     \
+                        VP_HIDE_INT(ph_);                                  \
+                        SEG_OPENS(&st->t[0], ph_);                         \
+                    }                                                      \
                     ncomp++;                                               \
                     if (full_)                                             \
                         lnk[p] = 1;                                        \
@@ -921,8 +936,12 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
                     COMPOSITE_DIRECT(p, full_ = 1);                        \
                     SEG_ADD(&st->t[0], srow0, (p));                        \
                 }                                                          \
-                if (full_ && target_takes(&st->t[0], (p)))                 \
-                    close_if_full(st, &st->t[0], (p), KCH);                \
+                if (full_) {                                               \
+                    int ph_ = (p);                                         \
+                    VP_HIDE_INT(ph_);                                      \
+                    if (target_takes(&st->t[0], ph_))                      \
+                        close_if_full(st, &st->t[0], ph_, KCH);            \
+                }                                                          \
             } else {                                                       \
                 DELIVER_(p, CHECKED);                                      \
             }                                                              \
@@ -1331,7 +1350,7 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     st->width = ka->ib->width;
     st->height = ka->ib->height;
     st->direct = ka->direct;
-    st->max_opacity = ka->max_opacity;
+    st->max_opacity_f = vp_float_at_least(ka->max_opacity);
     st->min_opacity = ka->min_opacity;
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];

@@ -453,7 +453,11 @@ struct vpStereoTargets {
                                    met when a target row offset changes */
     int count, linear, channels, direct;
     int width, height;          /* of the rendered intermediate image */
-    double max_opacity;
+    /* the least float >= the ray cutoff: a float opacity reaches one
+     * exactly when it reaches the other, without a conversion to double
+     * in every test (1 % fewer instructions per MIDDLE+NEAREST pair at
+     * O=0.2) */
+    float max_opacity_f;
     float min_opacity;
     vpEyeTarget t[2];
 };
