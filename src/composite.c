@@ -1260,6 +1260,11 @@ shift_body(vpIntImage *ib, float *racc, float *rows, const int CH)
                 memset(t, 0, rs * sizeof(float));
         }
     }
+    /* The copies sit after the sums in one buffer, where a later render
+     * with a larger target image has sums: they must be left zero too
+     * (the last row's copy was not; test_random_views_exact found a
+     * second render of a view differing from the first by 8 pixels). */
+    memset(rows, 0, 3 * prs * sizeof(float));
 }
 
 /* with the channel count a constant, the per-pixel loops unroll */

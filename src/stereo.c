@@ -294,10 +294,11 @@ static void *scratch(vpContext *vpc, int n, size_t bytes, int *fresh)
  * stays zero from one render to the next and needs no clearing.  With
  * VP_REPROJECT_SUBPIXEL also each segment's offset (written when it
  * opens, before anything reads it) and, for the target image t->ib, the
- * offset sums followed by vp_subpixel_shift's three rows.  The sums are
- * zero between renders: a new buffer is, and the shift zeroes what it
- * reads, which is every sum a render wrote (a pixel gets a sum only with
- * opacity); a render that fails after compositing clears them. */
+ * offset sums followed by vp_subpixel_shift's three rows.  The buffer is
+ * zero between renders (a larger target image later puts sums where the
+ * rows were): a new buffer is, the shift zeroes every sum it reads, which
+ * is every sum a render wrote (a pixel gets a sum only with opacity), and
+ * then its rows; a render that fails after compositing clears the sums. */
 static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
                              int h, int nearest, int subpixel)
 {

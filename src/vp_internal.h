@@ -465,7 +465,8 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka);
 /* VP_REPROJECT_SUBPIXEL, after compositing: move every pixel of the
  * target image ib by the mean offset in racc (2 floats per pixel, as
  * vpEyeTarget's), zeroing racc as it goes (only pixels with opacity get
- * sums); rows: scratch of 3 rows of ib, each 2 pixels longer. */
+ * sums); rows: scratch of 3 rows of ib, each 2 pixels longer, left
+ * zero. */
 void vp_subpixel_shift(vpIntImage *ib, float *racc, float *rows);
 void vp_kargs_init(vpContext *vpc, const vpView *v, const vpRLE *rle,
                    vpIntImage *ib, vpKArgs *ka);

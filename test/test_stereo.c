@@ -625,6 +625,171 @@ static void test_zero_opacity_samples(void **state)
     assert_int_equal(vpClassifyVolume(brain->vpc), VP_OK);
 }
 
+/*
+ * Random views of a small synthetic volume: any orientation (so rows of
+ * a target can fall outside its image and the eyes on different axes),
+ * any angle up to the maximum, odd image sizes and ray cutoffs.  The
+ * exact properties must hold in every one: the left-eye mode's left
+ * image and both LINEAR images equal VP_STEREO_SEPARATE's byte for byte,
+ * a fall-back render equals it in every mode, and rendering again (on
+ * one, two or three threads) gives the same images: nothing a render
+ * leaves in the context's buffers may change the next one.  (Under the
+ * sanitizers of CI this also runs the kernels' edge paths: segments
+ * whose target pixel is off the image.)
+ */
+#define RV_X 23
+#define RV_Y 19
+#define RV_Z 15
+#define RV_N (RV_X * RV_Y * RV_Z)
+#define RV_IMG 72
+
+static unsigned rv_next(unsigned *seed)
+{
+    *seed = *seed * 1103515245u + 12345u;
+    return (*seed >> 8) & 0xffffffu;
+}
+
+static double rv_unit(unsigned *seed)
+{
+    return rv_next(seed) / (double)0x1000000;
+}
+
+static vpContext *rv_scene(uint32_t *vox, unsigned char *scalars,
+                           float *dramp, float *gramp, float *shade)
+{
+    vpContext *vpc = vpCreateContext();
+    int x, y, z;
+    int dx[] = { 0, 40, 120, 255 };
+    float dy[] = { 0.0f, 0.0f, 0.8f, 1.0f };
+    int gx[] = { 0, 3, 40, VP_GRAD_MAX };
+    float gy[] = { 0.2f, 0.5f, 1.0f, 1.0f };
+    assert_non_null(vpc);
+    for (z = 0; z < RV_Z; z++)
+        for (y = 0; y < RV_Y; y++)
+            for (x = 0; x < RV_X; x++) {
+                double fx = (x - RV_X / 2.0) / 8.0, fy = (y - RV_Y / 2.0) / 7.0;
+                double fz = (z - RV_Z / 2.0) / 6.0;
+                double r2 = fx * fx + fy * fy + fz * fz;
+                double v = 255.0 * exp(-r2 * 1.5) +
+                           40.0 * sin(x * 0.9) * cos(y * 0.7 + z * 0.3);
+                scalars[(z * RV_Y + y) * RV_X + x] =
+                    (unsigned char)(v < 0 ? 0 : v > 255 ? 255 : v);
+            }
+    /* 4-byte voxels: normal (2 bytes), density, gradient */
+    assert_int_equal(vpSetVolumeSize(vpc, RV_X, RV_Y, RV_Z), VP_OK);
+    assert_int_equal(vpSetVoxelSize(vpc, 4, 3, 1, 2), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 1, 1, 2, 255), VP_OK);
+    assert_int_equal(vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX), VP_OK);
+    assert_int_equal(vpSetRawVoxels(vpc, vox, RV_N * 4, 4, 4 * RV_X,
+                                    4 * RV_X * RV_Y), VP_OK);
+    assert_int_equal(vpVolumeNormals(vpc, scalars, RV_N, 1, 2, 0), VP_OK);
+    assert_int_equal(vpRamp(dramp, sizeof(float), 4, dx, dy), VP_OK);
+    assert_int_equal(vpRamp(gramp, sizeof(float), 4, gx, gy), VP_OK);
+    assert_int_equal(vpSetClassifierTable(vpc, 0, 1, dramp,
+                                          256 * sizeof(float)), VP_OK);
+    assert_int_equal(vpSetClassifierTable(vpc, 1, 2, gramp,
+                                          (VP_GRAD_MAX + 1) * sizeof(float)),
+                     VP_OK);
+    assert_int_equal(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05), VP_OK);
+    assert_int_equal(vpClassifyVolume(vpc), VP_OK);
+    assert_int_equal(vpSetLookupShader(vpc, 1, 1, 0, shade,
+                                       (VP_NORM_MAX + 1) * sizeof(float), 0,
+                                       NULL, 0), VP_OK);
+    assert_int_equal(vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE,
+                                   VP_BOTH_SIDES, 0.6, 0.6, 0.6), VP_OK);
+    assert_int_equal(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.2, 1.0),
+                     VP_OK);
+    assert_int_equal(vpEnable(vpc, VP_LIGHT0, 1), VP_OK);
+    assert_int_equal(vpShadeTable(vpc), VP_OK);
+    return vpc;
+}
+
+static void test_random_views_exact(void **state)
+{
+    static uint32_t vox[RV_N];
+    static unsigned char scalars[RV_N];
+    static float dramp[256], gramp[VP_GRAD_MAX + 1], shade[VP_NORM_MAX + 1];
+    static unsigned char sl[RV_IMG * RV_IMG], sr[RV_IMG * RV_IMG];
+    static unsigned char el[RV_IMG * RV_IMG], er[RV_IMG * RV_IMG];
+    static unsigned char tl[RV_IMG * RV_IMG], tr[RV_IMG * RV_IMG];
+    static const double cutoffs[] = { 0.95, 1.0, 0.6 };
+    const int nconf = 160;
+    unsigned seed = 12345;
+    vpContext *vpc;
+    int c, fell = 0, shared = 0;
+    (void)state;
+    memset(vox, 0, sizeof(vox));
+    vpc = rv_scene(vox, scalars, dramp, gramp, shade);
+    for (c = 0; c < nconf; c++) {
+        const double yaw = 360.0 * rv_unit(&seed);
+        const double pitch = 360.0 * rv_unit(&seed);
+        const double roll = 360.0 * rv_unit(&seed);
+        const double angle = VP_STEREO_ANGLE_MAX * rv_unit(&seed);
+        const int w = 24 + (int)(rv_next(&seed) % (RV_IMG - 23));
+        const int h = 24 + (int)(rv_next(&seed) % (RV_IMG - 23));
+        const size_t n = (size_t)w * h;
+        const int threads = 1 + c % 3;
+        char view[160];
+        int m, r, pol;
+        snprintf(view, sizeof(view), "view %d (yaw %.1f pitch %.1f roll "
+                 "%.1f, %.2f deg, %dx%d, cutoff %.2f)", c, yaw, pitch, roll,
+                 angle, w, h, cutoffs[c % 3]);
+        assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY, cutoffs[c % 3]),
+                         VP_OK);
+        assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
+        assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
+        assert_int_equal(vpRotate(vpc, VP_X_AXIS, pitch), VP_OK);
+        assert_int_equal(vpRotate(vpc, VP_Y_AXIS, yaw), VP_OK);
+        assert_int_equal(vpRotate(vpc, VP_Z_AXIS, roll), VP_OK);
+        assert_int_equal(vpSetImage(vpc, el, w, h, w, VP_LUMINANCE), VP_OK);
+        assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, angle), VP_OK);
+        assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+        assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, VP_STEREO_SEPARATE),
+                         VP_OK);
+        assert_int_equal(vpRenderStereo(vpc, sl, sr), VP_OK);
+        for (m = 1; m < 3; m++)
+            for (r = 0; r < NREPROJ; r++) {
+                assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, 1), VP_OK);
+                assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, modes[m]), VP_OK);
+                assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                        reprojs[r]), VP_OK);
+                memset(el, 0xA5, n);
+                memset(er, 0x5A, n);
+                assert_int_equal(vpRenderStereo(vpc, el, er), VP_OK);
+                assert_int_equal(vpGeti(vpc, VP_STEREO_AXIS_POLICY, &pol),
+                                 VP_OK);
+                if (pol == VP_STEREO_FELL_BACK) fell++; else shared++;
+                if (modes[m] == VP_STEREO_LEFT_EYE ||
+                    reprojs[r] == VP_REPROJECT_LINEAR ||
+                    pol == VP_STEREO_FELL_BACK)
+                    if (memcmp(el, sl, n) != 0)
+                        fail_msg("%s mode %d reproj %d: left differs from "
+                                 "separate in %zu px", view, modes[m],
+                                 reprojs[r], tu_count_diff(el, sl, n));
+                if (reprojs[r] == VP_REPROJECT_LINEAR ||
+                    pol == VP_STEREO_FELL_BACK)
+                    if (memcmp(er, sr, n) != 0)
+                        fail_msg("%s mode %d reproj %d: right differs from "
+                                 "separate in %zu px", view, modes[m],
+                                 reprojs[r], tu_count_diff(er, sr, n));
+                assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, threads), VP_OK);
+                assert_int_equal(vpRenderStereo(vpc, tl, tr), VP_OK);
+                if (memcmp(tl, el, n) != 0 || memcmp(tr, er, n) != 0)
+                    fail_msg("%s mode %d reproj %d: rendered again on %d "
+                             "thread(s), left %zu px and right %zu px "
+                             "differ", view, modes[m], reprojs[r], threads,
+                             tu_count_diff(tl, el, n),
+                             tu_count_diff(tr, er, n));
+            }
+    }
+    print_message("# %d random views: %d renders on one axis, %d fell back "
+                  "to separate renders\n", nconf, shared, fell);
+    /* both cases must have been exercised */
+    assert_true(shared > 0 && fell > 0);
+    vpDestroyContext(vpc);
+}
+
 static void test_bad_input(void **state)
 {
     vpContext *vpc = vpCreateContext();
@@ -673,6 +838,7 @@ int main(void)
         cmocka_unit_test(test_extremes),
         cmocka_unit_test(test_subpixel_rgb),
         cmocka_unit_test(test_grey_kernels_match_rgb),
+        cmocka_unit_test(test_random_views_exact),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
