@@ -856,6 +856,84 @@ static void test_brain(void **state)
     tu_brain_free(b);
 }
 
+/*
+ * Random views of the small scene of testutil (any orientation, odd image
+ * sizes, every pixel type of the channel count, three ray cutoffs, stereo
+ * angles up to the maximum): vpRenderRayCast and the ray-cast stereo pair
+ * by every method, each rendered again in the same context (on one, two
+ * or three threads) and, every eighth view, in a fresh one, must give the
+ * same bytes: nothing a render leaves in the context may change a later
+ * one.
+ */
+#define RV_IMG 64
+static void random_repeat(int channels, int nconf, unsigned seed)
+{
+    static tu_small d;
+    static unsigned char a[RV_IMG * RV_IMG * 4], b[RV_IMG * RV_IMG * 4];
+    static unsigned char a2[RV_IMG * RV_IMG * 4], b2[RV_IMG * RV_IMG * 4];
+    static const int methods[] = { VP_RAYCAST_POINT, VP_RAYCAST_SEGMENT,
+                                   VP_RAYCAST_LINEAR };
+    vpContext *vpc;
+    int c, k;
+    memset(&d, 0, sizeof(d));
+    vpc = tu_small_scene(&d, channels);
+    assert_non_null(vpc);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_RENDERER, VP_RENDERER_RAYCAST),
+                     VP_OK);
+    for (c = 0; c < nconf; c++) {
+        tu_rview v;
+        size_t n;
+        tu_random_view(&seed, c, channels, RV_IMG, &v);
+        n = (size_t)v.w * v.h * v.bpp;
+        /* k = 0: vpRenderRayCast; 1-3: the pair by each method */
+        for (k = 0; k < 4; k++) {
+            const char *what = k ? "stereo" : "mono";
+            int t;
+            if (k > 0)
+                assert_int_equal(vpSeti(vpc, VP_RAYCAST_METHOD,
+                                        methods[k - 1]), VP_OK);
+            for (t = 0; t < 2; t++) {
+                unsigned char *l = t ? b : a, *r = t ? b2 : a2;
+                assert_int_equal(tu_rview_apply(vpc, &v, l, t ? 1 + c % 3 : 1),
+                                 VP_OK);
+                memset(l, t ? 0x5A : 0xA5, n);
+                memset(r, t ? 0x5A : 0xA5, n);
+                assert_int_equal(k ? vpRenderStereo(vpc, l, r)
+                                   : vpRenderRayCast(vpc), VP_OK);
+            }
+            if (memcmp(a, b, n) != 0 || (k && memcmp(a2, b2, n) != 0))
+                fail_msg("%s, %s %d: rendered again on %d thread(s), %zu and "
+                         "%zu bytes differ", v.text, what, k, 1 + c % 3,
+                         tu_count_diff(a, b, n),
+                         k ? tu_count_diff(a2, b2, n) : 0);
+            if (c % 8 == 0) {
+                vpContext *fresh = tu_small_scene(&d, channels);
+                assert_non_null(fresh);
+                assert_int_equal(vpSeti(fresh, VP_STEREO_RENDERER,
+                                        VP_RENDERER_RAYCAST), VP_OK);
+                if (k > 0)
+                    assert_int_equal(vpSeti(fresh, VP_RAYCAST_METHOD,
+                                            methods[k - 1]), VP_OK);
+                assert_int_equal(tu_rview_apply(fresh, &v, b, 1), VP_OK);
+                assert_int_equal(k ? vpRenderStereo(fresh, b, b2)
+                                   : vpRenderRayCast(fresh), VP_OK);
+                if (memcmp(a, b, n) != 0 || (k && memcmp(a2, b2, n) != 0))
+                    fail_msg("%s, %s %d: a fresh context differs", v.text,
+                             what, k);
+                vpDestroyContext(fresh);
+            }
+        }
+    }
+    vpDestroyContext(vpc);
+}
+
+static void test_random_views_repeat(void **state)
+{
+    (void)state;
+    random_repeat(1, 48, 31337);
+    random_repeat(3, 32, 2718);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -873,6 +951,7 @@ int main(void)
         cmocka_unit_test(test_segment_extremes),
         cmocka_unit_test(test_brain),
         cmocka_unit_test(test_ray_cutoff),
+        cmocka_unit_test(test_random_views_repeat),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -873,6 +873,15 @@ static void test_subpixel_shift(void **state)
                 static float ra0[W * H * 2];
                 memcpy(ra0, racc, sizeof(racc));
                 vp_subpixel_shift(&ib, racc, rows);
+                /* the rows are scratch after the sums in the renderer's
+                 * buffer: left zero, as the sums, for the next render,
+                 * whose sums may lie there (in the even iterations the
+                 * last row, copied last, has content: fails without the
+                 * zeroing) */
+                for (x = 0; x < 3 * (W + 2) * PS; x++)
+                    if (rows[x] != 0.0f)
+                        fail_msg("ch %d it %d: scratch float %d left %g", ch,
+                                 it, x, rows[x]);
                 for (y = 0; y < H; y++)
                     for (x = 0; x < W; x++) {
                         const size_t i = (size_t)y * W + x;
@@ -917,6 +926,67 @@ static void test_subpixel_shift(void **state)
         }
 }
 
+/*
+ * Random views of the small scene of testutil (any orientation, odd image
+ * sizes, every pixel type of the channel count, three ray cutoffs):
+ * vpRenderClassifiedVolume and vpRenderRawVolume, each rendered again in
+ * the same context (on one, two or three threads) and, every eighth view,
+ * in a fresh one, must give the same bytes: nothing a render leaves in
+ * the context's buffers may change a later one.  (The stereo renderer's
+ * own buffers once did: test_stereo.c, test_random_views_exact.)
+ */
+#define RV_IMG 72
+static void random_repeat(int channels, int nconf, unsigned seed)
+{
+    static tu_small d;
+    static unsigned char a[RV_IMG * RV_IMG * 4], b[RV_IMG * RV_IMG * 4];
+    vpContext *vpc;
+    int c, raw;
+    memset(&d, 0, sizeof(d));
+    vpc = tu_small_scene(&d, channels);
+    assert_non_null(vpc);
+    for (c = 0; c < nconf; c++) {
+        tu_rview v;
+        size_t n;
+        tu_random_view(&seed, c, channels, RV_IMG, &v);
+        n = (size_t)v.w * v.h * v.bpp;
+        for (raw = 0; raw < 2; raw++) {
+            vpResult (*render)(vpContext *) =
+                raw ? vpRenderRawVolume : vpRenderClassifiedVolume;
+            const char *what = raw ? "raw" : "classified";
+            assert_int_equal(tu_rview_apply(vpc, &v, a, 1), VP_OK);
+            memset(a, 0xA5, n);
+            assert_int_equal(render(vpc), VP_OK);
+            assert_int_equal(tu_rview_apply(vpc, &v, b, 1 + c % 3), VP_OK);
+            memset(b, 0x5A, n);
+            assert_int_equal(render(vpc), VP_OK);
+            if (memcmp(a, b, n) != 0)
+                fail_msg("%s, %s: rendered again on %d thread(s), %zu bytes "
+                         "differ", v.text, what, 1 + c % 3,
+                         tu_count_diff(a, b, n));
+            if (c % 8 == 0) {
+                vpContext *fresh = tu_small_scene(&d, channels);
+                assert_non_null(fresh);
+                assert_int_equal(tu_rview_apply(fresh, &v, b, 1), VP_OK);
+                memset(b, 0x5A, n);
+                assert_int_equal(render(fresh), VP_OK);
+                if (memcmp(a, b, n) != 0)
+                    fail_msg("%s, %s: a fresh context differs in %zu bytes",
+                             v.text, what, tu_count_diff(a, b, n));
+                vpDestroyContext(fresh);
+            }
+        }
+    }
+    vpDestroyContext(vpc);
+}
+
+static void test_random_views_repeat(void **state)
+{
+    (void)state;
+    random_repeat(1, 96, 4242);
+    random_repeat(3, 64, 99);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -936,6 +1006,7 @@ int main(void)
         cmocka_unit_test(test_render_bad_runs),
         cmocka_unit_test(test_stereo_bad_runs),
         cmocka_unit_test(test_ray_cutoff),
+        cmocka_unit_test(test_random_views_repeat),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

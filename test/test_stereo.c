@@ -638,138 +638,40 @@ static void test_zero_opacity_samples(void **state)
  * (Under the sanitizers of CI this also runs the kernels' edge paths:
  * segments whose target pixel is off the image.)
  */
-#define RV_X 23
-#define RV_Y 19
-#define RV_Z 15
-#define RV_N (RV_X * RV_Y * RV_Z)
 #define RV_IMG 72
 #define RV_BYTES (RV_IMG * RV_IMG * 4)
 
-typedef struct {
-    uint32_t vox[RV_N];
-    unsigned char scalars[RV_N];
-    float dramp[256], gramp[VP_GRAD_MAX + 1];
-    float shade[(VP_NORM_MAX + 1) * 3];
-} rv_data;
-
-static unsigned rv_next(unsigned *seed)
+/* The view, its image and the stereo options in vpc. */
+static void rv_set(vpContext *vpc, const tu_rview *v, unsigned char *img,
+                   int mode, int reproj, int threads)
 {
-    *seed = *seed * 1103515245u + 12345u;
-    return (*seed >> 8) & 0xffffffu;
-}
-
-static double rv_unit(unsigned *seed)
-{
-    return rv_next(seed) / (double)0x1000000;
-}
-
-static vpContext *rv_scene(rv_data *d, int channels)
-{
-    vpContext *vpc = vpCreateContext();
-    int x, y, z;
-    int dx[] = { 0, 40, 120, 255 };
-    float dy[] = { 0.0f, 0.0f, 0.8f, 1.0f };
-    int gx[] = { 0, 3, 40, VP_GRAD_MAX };
-    float gy[] = { 0.2f, 0.5f, 1.0f, 1.0f };
-    assert_non_null(vpc);
-    for (z = 0; z < RV_Z; z++)
-        for (y = 0; y < RV_Y; y++)
-            for (x = 0; x < RV_X; x++) {
-                double fx = (x - RV_X / 2.0) / 8.0, fy = (y - RV_Y / 2.0) / 7.0;
-                double fz = (z - RV_Z / 2.0) / 6.0;
-                double r2 = fx * fx + fy * fy + fz * fz;
-                double v = 255.0 * exp(-r2 * 1.5) +
-                           40.0 * sin(x * 0.9) * cos(y * 0.7 + z * 0.3);
-                d->scalars[(z * RV_Y + y) * RV_X + x] =
-                    (unsigned char)(v < 0 ? 0 : v > 255 ? 255 : v);
-            }
-    /* 4-byte voxels: normal (2 bytes), density, gradient */
-    assert_int_equal(vpSetVolumeSize(vpc, RV_X, RV_Y, RV_Z), VP_OK);
-    assert_int_equal(vpSetVoxelSize(vpc, 4, 3, 1, 2), VP_OK);
-    assert_int_equal(vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX), VP_OK);
-    assert_int_equal(vpSetVoxelField(vpc, 1, 1, 2, 255), VP_OK);
-    assert_int_equal(vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX), VP_OK);
-    assert_int_equal(vpSetRawVoxels(vpc, d->vox, sizeof(d->vox), 4, 4 * RV_X,
-                                    4 * RV_X * RV_Y), VP_OK);
-    assert_int_equal(vpVolumeNormals(vpc, d->scalars, RV_N, 1, 2, 0), VP_OK);
-    assert_int_equal(vpRamp(d->dramp, sizeof(float), 4, dx, dy), VP_OK);
-    assert_int_equal(vpRamp(d->gramp, sizeof(float), 4, gx, gy), VP_OK);
-    assert_int_equal(vpSetClassifierTable(vpc, 0, 1, d->dramp,
-                                          sizeof(d->dramp)), VP_OK);
-    assert_int_equal(vpSetClassifierTable(vpc, 1, 2, d->gramp,
-                                          sizeof(d->gramp)), VP_OK);
-    assert_int_equal(vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05), VP_OK);
-    assert_int_equal(vpClassifyVolume(vpc), VP_OK);
-    assert_int_equal(vpSetLookupShader(vpc, channels, 1, 0, d->shade,
-                                       (VP_NORM_MAX + 1) * channels *
-                                       sizeof(float), 0, NULL, 0), VP_OK);
-    assert_int_equal(vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE,
-                                   VP_BOTH_SIDES, 0.6, 0.5, 0.4), VP_OK);
-    assert_int_equal(vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.2, 1.0),
-                     VP_OK);
-    assert_int_equal(vpEnable(vpc, VP_LIGHT0, 1), VP_OK);
-    assert_int_equal(vpShadeTable(vpc), VP_OK);
-    return vpc;
-}
-
-/* One view's matrices, image and stereo options in vpc. */
-static void rv_view(vpContext *vpc, const double *rot, double angle,
-                    double cutoff, unsigned char *img, int w, int h, int type,
-                    int bpp, int mode, int reproj, int threads)
-{
-    assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY, cutoff), VP_OK);
-    assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
-    assert_int_equal(vpIdentityMatrix(vpc), VP_OK);
-    assert_int_equal(vpRotate(vpc, VP_X_AXIS, rot[0]), VP_OK);
-    assert_int_equal(vpRotate(vpc, VP_Y_AXIS, rot[1]), VP_OK);
-    assert_int_equal(vpRotate(vpc, VP_Z_AXIS, rot[2]), VP_OK);
-    assert_int_equal(vpSetImage(vpc, img, w, h, w * bpp, type), VP_OK);
-    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, angle), VP_OK);
-    assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, threads), VP_OK);
+    assert_int_equal(tu_rview_apply(vpc, v, img, threads), VP_OK);
     assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, mode), VP_OK);
     assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, reproj), VP_OK);
 }
 
 static void random_views(int channels, int nconf, unsigned seed)
 {
-    static rv_data d;
+    static tu_small d;
     static unsigned char sl[RV_BYTES], sr[RV_BYTES], el[RV_BYTES];
     static unsigned char er[RV_BYTES], tl[RV_BYTES], tr[RV_BYTES];
-    static const double cutoffs[] = { 0.95, 1.0, 0.6 };
-    static const int grey[] = { VP_LUMINANCE, VP_LUMINANCEA, VP_ALPHA };
-    static const int grey_bpp[] = { 1, 2, 1 };
-    static const int colour[] = { VP_RGB, VP_RGBA, VP_BGR, VP_ABGR };
-    static const int colour_bpp[] = { 3, 4, 3, 4 };
     vpContext *vpc;
     int c, fell = 0, shared = 0;
     memset(&d, 0, sizeof(d));
-    vpc = rv_scene(&d, channels);
+    vpc = tu_small_scene(&d, channels);
+    assert_non_null(vpc);
     for (c = 0; c < nconf; c++) {
-        double rot[3];
-        const double angle = (rot[0] = 360.0 * rv_unit(&seed),
-                              rot[1] = 360.0 * rv_unit(&seed),
-                              rot[2] = 360.0 * rv_unit(&seed),
-                              VP_STEREO_ANGLE_MAX * rv_unit(&seed));
-        const int w = 24 + (int)(rv_next(&seed) % (RV_IMG - 23));
-        const int h = 24 + (int)(rv_next(&seed) % (RV_IMG - 23));
-        const int pt = (int)(rv_next(&seed) % (channels == 1 ? 3 : 4));
-        const int type = channels == 1 ? grey[pt] : colour[pt];
-        const int bpp = channels == 1 ? grey_bpp[pt] : colour_bpp[pt];
-        const size_t n = (size_t)w * h * bpp;
-        const double cut = cutoffs[c % 3];
+        tu_rview v;
+        size_t n;
         const int threads = 1 + c % 3;
-        char view[200];
         int m, r, pol;
-        snprintf(view, sizeof(view), "%d channel(s), view %d (rotations "
-                 "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f)",
-                 channels, c, rot[0], rot[1], rot[2], angle, w, h, type, cut);
-        rv_view(vpc, rot, angle, cut, el, w, h, type, bpp,
-                VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1);
+        tu_random_view(&seed, c, channels, RV_IMG, &v);
+        n = (size_t)v.w * v.h * v.bpp;
+        rv_set(vpc, &v, el, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1);
         assert_int_equal(vpRenderStereo(vpc, sl, sr), VP_OK);
         for (m = 1; m < 3; m++)
             for (r = 0; r < NREPROJ; r++) {
-                rv_view(vpc, rot, angle, cut, el, w, h, type, bpp, modes[m],
-                        reprojs[r], 1);
+                rv_set(vpc, &v, el, modes[m], reprojs[r], 1);
                 memset(el, 0xA5, n);
                 memset(er, 0x5A, n);
                 assert_int_equal(vpRenderStereo(vpc, el, er), VP_OK);
@@ -781,32 +683,32 @@ static void random_views(int channels, int nconf, unsigned seed)
                     pol == VP_STEREO_FELL_BACK)
                     if (memcmp(el, sl, n) != 0)
                         fail_msg("%s mode %d reproj %d: left differs from "
-                                 "separate in %zu bytes", view, modes[m],
+                                 "separate in %zu bytes", v.text, modes[m],
                                  reprojs[r], tu_count_diff(el, sl, n));
                 if (reprojs[r] == VP_REPROJECT_LINEAR ||
                     pol == VP_STEREO_FELL_BACK)
                     if (memcmp(er, sr, n) != 0)
                         fail_msg("%s mode %d reproj %d: right differs from "
-                                 "separate in %zu bytes", view, modes[m],
+                                 "separate in %zu bytes", v.text, modes[m],
                                  reprojs[r], tu_count_diff(er, sr, n));
                 assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, threads), VP_OK);
                 assert_int_equal(vpRenderStereo(vpc, tl, tr), VP_OK);
                 if (memcmp(tl, el, n) != 0 || memcmp(tr, er, n) != 0)
                     fail_msg("%s mode %d reproj %d: rendered again on %d "
                              "thread(s), left %zu and right %zu bytes "
-                             "differ", view, modes[m], reprojs[r], threads,
+                             "differ", v.text, modes[m], reprojs[r], threads,
                              tu_count_diff(tl, el, n),
                              tu_count_diff(tr, er, n));
                 if (c % 8 == 0) {
                     /* the same view in a context that rendered nothing */
-                    vpContext *fresh = rv_scene(&d, channels);
-                    rv_view(fresh, rot, angle, cut, tl, w, h, type, bpp,
-                            modes[m], reprojs[r], 1);
+                    vpContext *fresh = tu_small_scene(&d, channels);
+                    assert_non_null(fresh);
+                    rv_set(fresh, &v, tl, modes[m], reprojs[r], 1);
                     assert_int_equal(vpRenderStereo(fresh, tl, tr), VP_OK);
                     if (memcmp(tl, el, n) != 0 || memcmp(tr, er, n) != 0)
                         fail_msg("%s mode %d reproj %d: a fresh context "
                                  "differs, left %zu and right %zu bytes",
-                                 view, modes[m], reprojs[r],
+                                 v.text, modes[m], reprojs[r],
                                  tu_count_diff(tl, el, n),
                                  tu_count_diff(tr, er, n));
                     vpDestroyContext(fresh);

@@ -592,3 +592,110 @@ void tu_brain_free(tu_brain *b)
     free(b->scalars);
     free(b);
 }
+
+/* ---- the small synthetic scene ---- */
+
+unsigned tu_rand_next(unsigned *seed)
+{
+    *seed = *seed * 1103515245u + 12345u;
+    return (*seed >> 8) & 0xffffffu;
+}
+
+double tu_rand_unit(unsigned *seed)
+{
+    return tu_rand_next(seed) / (double)0x1000000;
+}
+
+vpContext *tu_small_scene(tu_small *d, int channels)
+{
+    vpContext *vpc = vpCreateContext();
+    int x, y, z, ok;
+    int dx[] = { 0, 40, 120, 255 };
+    float dy[] = { 0.0f, 0.0f, 0.8f, 1.0f };
+    int gx[] = { 0, 3, 40, VP_GRAD_MAX };
+    float gy[] = { 0.2f, 0.5f, 1.0f, 1.0f };
+    if (vpc == NULL)
+        return NULL;
+    for (z = 0; z < TU_SMALL_Z; z++)
+        for (y = 0; y < TU_SMALL_Y; y++)
+            for (x = 0; x < TU_SMALL_X; x++) {
+                double fx = (x - TU_SMALL_X / 2.0) / 8.0;
+                double fy = (y - TU_SMALL_Y / 2.0) / 7.0;
+                double fz = (z - TU_SMALL_Z / 2.0) / 6.0;
+                double r2 = fx * fx + fy * fy + fz * fz;
+                double v = 255.0 * exp(-r2 * 1.5) +
+                           40.0 * sin(x * 0.9) * cos(y * 0.7 + z * 0.3);
+                d->scalars[(z * TU_SMALL_Y + y) * TU_SMALL_X + x] =
+                    (unsigned char)(v < 0 ? 0 : v > 255 ? 255 : v);
+            }
+    /* 4-byte voxels: normal (2 bytes), density, gradient */
+    ok = vpSetVolumeSize(vpc, TU_SMALL_X, TU_SMALL_Y, TU_SMALL_Z) == VP_OK &&
+         vpSetVoxelSize(vpc, 4, 3, 1, 2) == VP_OK &&
+         vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX) == VP_OK &&
+         vpSetVoxelField(vpc, 1, 1, 2, 255) == VP_OK &&
+         vpSetVoxelField(vpc, 2, 1, 3, VP_GRAD_MAX) == VP_OK &&
+         vpSetRawVoxels(vpc, d->vox, sizeof(d->vox), 4, 4 * TU_SMALL_X,
+                        4 * TU_SMALL_X * TU_SMALL_Y) == VP_OK &&
+         vpVolumeNormals(vpc, d->scalars, TU_SMALL_N, 1, 2, 0) == VP_OK &&
+         vpRamp(d->dramp, sizeof(float), 4, dx, dy) == VP_OK &&
+         vpRamp(d->gramp, sizeof(float), 4, gx, gy) == VP_OK &&
+         vpSetClassifierTable(vpc, 0, 1, d->dramp, sizeof(d->dramp)) == VP_OK &&
+         vpSetClassifierTable(vpc, 1, 2, d->gramp, sizeof(d->gramp)) == VP_OK &&
+         vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05) == VP_OK &&
+         vpClassifyVolume(vpc) == VP_OK &&
+         vpSetLookupShader(vpc, channels, 1, 0, d->shade,
+                           (VP_NORM_MAX + 1) * channels * sizeof(float), 0,
+                           NULL, 0) == VP_OK &&
+         vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, 0.6,
+                       0.5, 0.4) == VP_OK &&
+         vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.2, 1.0) == VP_OK &&
+         vpEnable(vpc, VP_LIGHT0, 1) == VP_OK &&
+         vpShadeTable(vpc) == VP_OK;
+    if (!ok) {
+        vpDestroyContext(vpc);
+        return NULL;
+    }
+    return vpc;
+}
+
+void tu_random_view(unsigned *seed, int index, int channels, int max_size,
+                    tu_rview *v)
+{
+    static const double cutoffs[] = { 0.95, 1.0, 0.6 };
+    static const int grey[] = { VP_LUMINANCE, VP_LUMINANCEA, VP_ALPHA };
+    static const int grey_bpp[] = { 1, 2, 1 };
+    static const int colour[] = { VP_RGB, VP_RGBA, VP_BGR, VP_ABGR };
+    static const int colour_bpp[] = { 3, 4, 3, 4 };
+    int pt;
+    v->rot[0] = 360.0 * tu_rand_unit(seed);
+    v->rot[1] = 360.0 * tu_rand_unit(seed);
+    v->rot[2] = 360.0 * tu_rand_unit(seed);
+    v->angle = VP_STEREO_ANGLE_MAX * tu_rand_unit(seed);
+    v->w = 24 + (int)(tu_rand_next(seed) % (unsigned)(max_size - 23));
+    v->h = 24 + (int)(tu_rand_next(seed) % (unsigned)(max_size - 23));
+    pt = (int)(tu_rand_next(seed) % (channels == 1 ? 3u : 4u));
+    v->type = channels == 1 ? grey[pt] : colour[pt];
+    v->bpp = channels == 1 ? grey_bpp[pt] : colour_bpp[pt];
+    v->cutoff = cutoffs[index % 3];
+    snprintf(v->text, sizeof(v->text), "%d channel(s), view %d (rotations "
+             "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f)",
+             channels, index, v->rot[0], v->rot[1], v->rot[2], v->angle,
+             v->w, v->h, v->type, v->cutoff);
+}
+
+vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
+                        unsigned char *img, int threads)
+{
+    vpResult r;
+    if ((r = vpSetd(vpc, VP_MAX_RAY_OPACITY, v->cutoff)) != VP_OK ||
+        (r = vpSetd(vpc, VP_STEREO_ANGLE, v->angle)) != VP_OK ||
+        (r = vpCurrentMatrix(vpc, VP_MODEL)) != VP_OK ||
+        (r = vpIdentityMatrix(vpc)) != VP_OK ||
+        (r = vpRotate(vpc, VP_X_AXIS, v->rot[0])) != VP_OK ||
+        (r = vpRotate(vpc, VP_Y_AXIS, v->rot[1])) != VP_OK ||
+        (r = vpRotate(vpc, VP_Z_AXIS, v->rot[2])) != VP_OK ||
+        (r = vpSetImage(vpc, img, v->w, v->h, v->w * v->bpp, v->type)) !=
+            VP_OK)
+        return r;
+    return vpSeti(vpc, VP_NUM_THREADS, threads);
+}

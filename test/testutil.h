@@ -21,6 +21,7 @@
 
 #include <stddef.h>
 #include <stdio.h>
+#include <stdint.h>
 #include "volpack.h"
 
 /* lets the helpers also build against the real VolPack 1.0 header */
@@ -155,6 +156,56 @@ vpResult tu_brain_set_view(tu_brain *b, double view_yaw_degrees);
 vpResult tu_brain_render(tu_brain *b);
 /* Destroys the context and frees all buffers; NULL is fine. */
 void tu_brain_free(tu_brain *b);
+
+/* ---- a small synthetic scene, for random views ---- */
+
+#define TU_SMALL_X 23
+#define TU_SMALL_Y 19
+#define TU_SMALL_Z 15
+#define TU_SMALL_N (TU_SMALL_X * TU_SMALL_Y * TU_SMALL_Z)
+
+/* What the library keeps pointers to; lives until the contexts made from
+ * it are destroyed (several may share one). */
+typedef struct {
+    uint32_t vox[TU_SMALL_N];
+    unsigned char scalars[TU_SMALL_N];
+    float dramp[256], gramp[VP_GRAD_MAX + 1];
+    float shade[(VP_NORM_MAX + 1) * 3];
+} tu_small;
+
+/*
+ * A classified and shaded 23x19x15 blob with a sine texture: 4-byte raw
+ * voxels (normal, density, gradient) through vpVolumeNormals, density and
+ * gradient ramps, VP_MIN_VOXEL_OPACITY 0.05, a lookup shader of
+ * `channels` (1 or 3) channels, one material, VP_LIGHT0.  The same d
+ * always gives the same scene.  NULL on any failure.
+ */
+vpContext *tu_small_scene(tu_small *d, int channels);
+
+/* One random view of the small scene: what tu_random_view draws. */
+typedef struct {
+    double rot[3];              /* degrees about X, then Y, then Z */
+    double angle;               /* a stereo angle in [0, VP_STEREO_ANGLE_MAX) */
+    double cutoff;              /* VP_MAX_RAY_OPACITY: 0.95, 1.0 or 0.6 */
+    int w, h;                   /* image size, 24 .. max_size */
+    int type, bpp;              /* a pixel type of the channel count */
+    char text[200];             /* the view, for failure messages */
+} tu_rview;
+
+/* View number `index` from *seed: any orientation, angle and size; every
+ * pixel type of `channels` (1 or 3) channels; the cutoff by index. */
+void tu_random_view(unsigned *seed, int index, int channels, int max_size,
+                    tu_rview *v);
+
+/* MODEL = identity, then the view's rotations; its VP_MAX_RAY_OPACITY,
+ * VP_STEREO_ANGLE and image (img, packed rows); VP_NUM_THREADS. */
+vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
+                        unsigned char *img, int threads);
+
+/* A 24-bit linear congruential generator: the same seed, the same views
+ * on every platform.  tu_rand_unit is in [0, 1). */
+unsigned tu_rand_next(unsigned *seed);
+double tu_rand_unit(unsigned *seed);
 
 /* "VPERROR_BAD_OPTION (1009: ...)": a static buffer. */
 const char *tu_error_name(vpResult code);
