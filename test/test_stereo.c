@@ -632,9 +632,11 @@ static void test_zero_opacity_samples(void **state)
  * channel count, three ray cutoffs.  The exact properties must hold in
  * every one: the left-eye mode's left image and both LINEAR images equal
  * VP_STEREO_SEPARATE's byte for byte, a fall-back render equals it in
- * every mode, and rendering again (on one, two or three threads, and
- * every eighth view in a fresh context) gives the same images: nothing a
- * render leaves in the context's buffers may change the next one.
+ * every mode, every fifth view at angle 0 gives the mono render in both
+ * eyes in every mode, and rendering again (on one, two or three threads,
+ * and every eighth view in a fresh context) gives the same images:
+ * nothing a render leaves in the context's buffers may change the next
+ * one.
  * (Under the sanitizers of CI this also runs the kernels' edge paths:
  * segments whose target pixel is off the image.)
  */
@@ -667,6 +669,24 @@ static void random_views(int channels, int nconf, unsigned seed)
         int m, r, pol;
         tu_random_view(&seed, c, channels, RV_IMG, &v);
         n = (size_t)v.w * v.h * v.bpp;
+        if (c % 5 == 0) {
+            /* at angle 0 every mode gives the mono render in both eyes */
+            tu_rview v0 = v;
+            v0.angle = 0.0;
+            rv_set(vpc, &v0, sl, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1);
+            assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+            for (m = 0; m < 3; m++)
+                for (r = 0; r < NREPROJ; r++) {
+                    rv_set(vpc, &v0, el, modes[m], reprojs[r], 1);
+                    assert_int_equal(vpRenderStereo(vpc, el, er), VP_OK);
+                    if (memcmp(el, sl, n) != 0 || memcmp(er, sl, n) != 0)
+                        fail_msg("%s at angle 0, mode %d reproj %d: left %zu "
+                                 "and right %zu bytes differ from mono",
+                                 v.text, modes[m], reprojs[r],
+                                 tu_count_diff(el, sl, n),
+                                 tu_count_diff(er, sl, n));
+                }
+        }
         rv_set(vpc, &v, el, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1);
         assert_int_equal(vpRenderStereo(vpc, sl, sr), VP_OK);
         for (m = 1; m < 3; m++)

@@ -677,10 +677,12 @@ void tu_random_view(unsigned *seed, int index, int channels, int max_size,
     v->type = channels == 1 ? grey[pt] : colour[pt];
     v->bpp = channels == 1 ? grey_bpp[pt] : colour_bpp[pt];
     v->cutoff = cutoffs[index % 3];
+    v->depth_cue = index % 2;
     snprintf(v->text, sizeof(v->text), "%d channel(s), view %d (rotations "
-             "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f)",
+             "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f%s)",
              channels, index, v->rot[0], v->rot[1], v->rot[2], v->angle,
-             v->w, v->h, v->type, v->cutoff);
+             v->w, v->h, v->type, v->cutoff,
+             v->depth_cue ? ", depth cue" : "");
 }
 
 vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
@@ -689,6 +691,8 @@ vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
     vpResult r;
     if ((r = vpSetd(vpc, VP_MAX_RAY_OPACITY, v->cutoff)) != VP_OK ||
         (r = vpSetd(vpc, VP_STEREO_ANGLE, v->angle)) != VP_OK ||
+        (r = vpSetDepthCueing(vpc, 1.4, 1.5)) != VP_OK ||
+        (r = vpEnable(vpc, VP_DEPTH_CUE, v->depth_cue)) != VP_OK ||
         (r = vpCurrentMatrix(vpc, VP_MODEL)) != VP_OK ||
         (r = vpIdentityMatrix(vpc)) != VP_OK ||
         (r = vpRotate(vpc, VP_X_AXIS, v->rot[0])) != VP_OK ||

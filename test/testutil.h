@@ -187,18 +187,21 @@ typedef struct {
     double rot[3];              /* degrees about X, then Y, then Z */
     double angle;               /* a stereo angle in [0, VP_STEREO_ANGLE_MAX) */
     double cutoff;              /* VP_MAX_RAY_OPACITY: 0.95, 1.0 or 0.6 */
+    int depth_cue;              /* VP_DEPTH_CUE on (every other view) */
     int w, h;                   /* image size, 24 .. max_size */
     int type, bpp;              /* a pixel type of the channel count */
     char text[200];             /* the view, for failure messages */
 } tu_rview;
 
 /* View number `index` from *seed: any orientation, angle and size; every
- * pixel type of `channels` (1 or 3) channels; the cutoff by index. */
+ * pixel type of `channels` (1 or 3) channels; the cutoff and depth cueing
+ * by index. */
 void tu_random_view(unsigned *seed, int index, int channels, int max_size,
                     tu_rview *v);
 
 /* MODEL = identity, then the view's rotations; its VP_MAX_RAY_OPACITY,
- * VP_STEREO_ANGLE and image (img, packed rows); VP_NUM_THREADS. */
+ * VP_STEREO_ANGLE, depth cueing and image (img, packed rows);
+ * VP_NUM_THREADS. */
 vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
                         unsigned char *img, int threads);
 
