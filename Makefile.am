@@ -196,7 +196,8 @@ VP_UNIT_TESTS = \
 	test/test_soak \
 	test/test_threads \
 	test/test_corpus \
-	test/test_scale
+	test/test_scale \
+	test/test_nomem
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh
 
@@ -227,6 +228,9 @@ test_test_warp_LDFLAGS = -no-install
 test_test_reference_SOURCES = test/test_reference.c
 test_test_reference_LDADD = $(VP_TEST_LIBS)
 test_test_reference_LDFLAGS = -no-install
+test_test_nomem_SOURCES = test/test_nomem.c
+test_test_nomem_LDADD = $(VP_TEST_LIBS)
+test_test_nomem_LDFLAGS = -no-install
 test_test_stereo_SOURCES = test/test_stereo.c
 test_test_stereo_LDADD = $(VP_TEST_LIBS)
 test_test_stereo_LDFLAGS = -no-install

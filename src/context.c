@@ -23,9 +23,18 @@ vpResult vp_error(vpContext *vpc, vpResult code)
     return code;
 }
 
+long vp_test_fail_alloc;
+
+/* The allocation a test chose fails (vp_test_fail_alloc in vp_internal.h);
+ * otherwise only a read of a zero. */
+static int fail_injected(void)
+{
+    return vp_test_fail_alloc > 0 && --vp_test_fail_alloc == 0;
+}
+
 void *vp_alloc(vpContext *vpc, size_t bytes, const char *use)
 {
-    void *p = malloc(bytes ? bytes : 1);
+    void *p = fail_injected() ? NULL : malloc(bytes ? bytes : 1);
     if (p != NULL && vpc != NULL && vpc->log_alloc_func != NULL)
         vpc->log_alloc_func(p, bytes > INT_MAX ? INT_MAX : (int)bytes,
                             (char *)use, 0, (char *)"volpack",
@@ -35,7 +44,7 @@ void *vp_alloc(vpContext *vpc, size_t bytes, const char *use)
 
 void *vp_calloc(vpContext *vpc, size_t bytes, const char *use)
 {
-    void *p = calloc(1, bytes ? bytes : 1);
+    void *p = fail_injected() ? NULL : calloc(1, bytes ? bytes : 1);
     if (p != NULL && vpc != NULL && vpc->log_alloc_func != NULL)
         vpc->log_alloc_func(p, bytes > INT_MAX ? INT_MAX : (int)bytes,
                             (char *)use, 0, (char *)"volpack",
@@ -46,6 +55,8 @@ void *vp_calloc(vpContext *vpc, size_t bytes, const char *use)
 void *vp_realloc(vpContext *vpc, void *ptr, size_t bytes, const char *use)
 {
     void *p;
+    if (fail_injected())
+        return NULL;        /* as realloc fails, ptr untouched */
     /* log the release first: the old pointer must not be used after */
     if (vpc != NULL && ptr != NULL && vpc->log_free_func != NULL)
         vpc->log_free_func(ptr, vpc->client_data);

@@ -150,12 +150,14 @@ void vp_depth_cue_apply(const vpContext *vpc, const vpView *v,
     }
 }
 
-void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
+vpResult vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib)
 {
     long long t0 = vp_now_us();
-    if (vp_depth_cue_prepare(vpc, v, ib) == VP_OK)
+    vpResult r = vp_depth_cue_prepare(vpc, v, ib);
+    if (r == VP_OK)
         vp_depth_cue_apply(vpc, v, ib);
     vpc->timer_us[VPTIMER_DEPTHCUE] += vp_now_us() - t0;
+    return r;
 }
 
 vpResult vp_render_precheck(vpContext *vpc)
@@ -225,8 +227,10 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
     if ((r = vp_render_composite(vpc, v, rle, ib)) != VP_OK)
         return r;
     t0 = vp_now_us();
-    if (vpc->dc_enable)
-        vp_depth_cue_pixels(vpc, v, ib);
+    /* (the table can fail to grow: no image without the depth cue asked
+     * for; test_nomem) */
+    if (vpc->dc_enable && (r = vp_depth_cue_pixels(vpc, v, ib)) != VP_OK)
+        return r;
     t2 = vp_now_us();
     vpc->timer_us[VPTIMER_COMPOSITE] += t2 - t0;
     vp_warp(vpc, v, ib, image);

@@ -65,17 +65,20 @@ static void finish_part(void *arg, int index, int count)
  * warp to be split (vp_warp_threads), the eyes take a thread each, and
  * VPTIMER_DEPTHCUE / VPTIMER_WARP get the wall-clock time of the
  * longest depth cue and the rest of the section. */
-static void finish_images(vpContext *vpc, int n, const vpView *const *v,
-                          vpIntImage *const *ib, unsigned char *const *img,
-                          long long *const *warp_us)
+static vpResult finish_images(vpContext *vpc, int n,
+                              const vpView *const *v, vpIntImage *const *ib,
+                              unsigned char *const *img,
+                              long long *const *warp_us)
 {
     vpFinish f[2];
     int e, dc = vpc->dc_enable;
     long long t0 = vp_now_us(), dmax = 0;
-    /* the table is shared context state: made before any thread reads */
+    vpResult r;
+    /* the table is shared context state: made before any thread reads;
+     * if it cannot grow, no image without the depth cue asked for */
     for (e = 0; e < n && dc; e++)
-        if (vp_depth_cue_prepare(vpc, v[e], ib[e]) != VP_OK)
-            dc = 0;
+        if ((r = vp_depth_cue_prepare(vpc, v[e], ib[e])) != VP_OK)
+            return r;
     for (e = 0; e < n; e++) {
         f[e].vpc = vpc;
         f[e].v = v[e];
@@ -94,7 +97,7 @@ static void finish_images(vpContext *vpc, int n, const vpView *const *v,
         }
         vpc->timer_us[VPTIMER_DEPTHCUE] += dmax;
         vpc->timer_us[VPTIMER_WARP] += vp_now_us() - t0 - dmax;
-        return;
+        return VP_OK;
     }
     for (e = 0; e < n; e++) {
         long long t1;
@@ -107,6 +110,7 @@ static void finish_images(vpContext *vpc, int n, const vpView *const *v,
         vpc->timer_us[VPTIMER_WARP] += t0 - t1;
         *warp_us[e] += t0 - t1;
     }
+    return VP_OK;
 }
 
 /* Two exact, independent renders: the reference all modes compare to. */
@@ -140,7 +144,8 @@ static vpResult render_separate(vpContext *vpc, const vpMatrix4 vml,
             return r;
         vpc->stereo_right_composites = vpc->stereo_left_composites;
         vpc->stereo_left_composites = lc;
-        finish_images(vpc, 2, fv, fib, fimg, fwarp);
+        if ((r = finish_images(vpc, 2, fv, fib, fimg, fwarp)) != VP_OK)
+            return r;
     }
     vpc->stereo_axis_policy =
         vl.axis == vr.axis ? VP_STEREO_SHARED_AXIS : VP_STEREO_FELL_BACK;
@@ -497,7 +502,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             fimg[n] = timg[e];
             fwarp[n++] = twarp[e];
         }
-        finish_images(vpc, n, fv, fib, fimg, fwarp);
+        r = finish_images(vpc, n, fv, fib, fimg, fwarp);
     }
     vpc->timer_us[VPTIMER_RENDER] += vp_now_us() - t0;
     return r;

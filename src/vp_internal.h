@@ -232,6 +232,10 @@ struct _vp_context {
 vpResult vp_error(vpContext *vpc, vpResult code);
 /* Allocation through the context's logging callbacks; NULL on failure
  * (the caller returns VPERROR_NO_MEMORY).  vpc may be NULL. */
+/* Tests only (the shared library does not export it): when above 0, the
+ * allocation by vp_alloc, vp_calloc or vp_realloc that brings it to 0
+ * fails, as if memory had run out.  Set it only while no render runs. */
+extern long vp_test_fail_alloc;
 void *vp_alloc(vpContext *vpc, size_t bytes, const char *use);
 void *vp_calloc(vpContext *vpc, size_t bytes, const char *use);
 void *vp_realloc(vpContext *vpc, void *ptr, size_t bytes, const char *use);
@@ -508,7 +512,7 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
 vpResult vp_render_composite(vpContext *vpc, const vpView *v,
                              const vpRLE *rle, vpIntImage *ib);
 void vp_clear_ibuf(vpIntImage *ib);
-void vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
+vpResult vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
 /* vp_depth_cue_pixels in two steps: the table (the only write to the
  * context; VPERROR_NO_MEMORY), then the pixels (reads only). */
 vpResult vp_depth_cue_prepare(vpContext *vpc, const vpView *v,
