@@ -11,6 +11,7 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <unistd.h>
 #include <string.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -23,7 +24,8 @@
 #define IMG 64
 #define BYTES (IMG * IMG * 4)
 
-enum { C_CLASSIFIED, C_RAW, C_RAYCAST, C_STEREO, C_CLASSIFY, C_OCTREE };
+enum { C_CLASSIFIED, C_RAW, C_RAYCAST, C_STEREO, C_CLASSIFY, C_OCTREE,
+       C_BRUTE, C_SCALARS, C_NORMALS, C_TRANSPOSE, C_FILES, C_RESAMPLE };
 
 typedef struct {
     int call;                   /* C_* */
@@ -35,6 +37,7 @@ typedef struct {
 } nm_case;
 
 static tu_small data;
+static FILE *cv_file;           /* C_FILES: the scene's classified volume */
 
 /* The scene, view and options of case k in a fresh context. */
 static vpContext *nm_context(const nm_case *k, const tu_rview *v,
@@ -43,6 +46,12 @@ static vpContext *nm_context(const nm_case *k, const tu_rview *v,
     vpContext *vpc = tu_small_scene(&data, k->channels);
     assert_non_null(vpc);
     assert_int_equal(tu_rview_apply(vpc, v, left, k->threads), VP_OK);
+    if (k->call == C_FILES && cv_file == NULL) {
+        cv_file = tmpfile();
+        assert_non_null(cv_file);
+        assert_int_equal(vpStoreClassifiedVolume(vpc, fileno(cv_file)),
+                         VP_OK);
+    }
     if (k->call == C_STEREO) {
         assert_int_equal(vpSeti(vpc, VP_STEREO_RENDERER, k->renderer),
                          VP_OK);
@@ -77,11 +86,45 @@ static vpResult nm_call(vpContext *vpc, const nm_case *k,
         if ((r = vpClassifyVolume(vpc)) != VP_OK)
             return r;
         return vpRenderClassifiedVolume(vpc);
-    default: /* C_OCTREE */
+    case C_OCTREE:
         if ((r = vpMinMaxOctreeThreshold(vpc, 0, 4)) != VP_OK ||
             (r = vpCreateMinMaxOctree(vpc, 0, 4)) != VP_OK)
             return r;
         return vpRenderRawVolume(vpc);
+    case C_BRUTE:
+        return vpBruteForceRender(vpc);
+    case C_SCALARS:
+        /* classify straight from the scalars */
+        if ((r = vpClassifyScalars(vpc, data.scalars, TU_SMALL_N, 1, 2,
+                                   0)) != VP_OK)
+            return r;
+        return vpRenderClassifiedVolume(vpc);
+    case C_NORMALS:
+        if ((r = vpVolumeNormals(vpc, data.scalars, TU_SMALL_N, 1, 2,
+                                 0)) != VP_OK ||
+            (r = vpClassifyVolume(vpc)) != VP_OK)
+            return r;
+        return vpRenderClassifiedVolume(vpc);
+    case C_TRANSPOSE:
+        /* the raw voxels transposed and back, then classified again */
+        if ((r = vpTranspose(vpc, VP_X_AXIS)) != VP_OK ||
+            (r = vpTranspose(vpc, VP_Z_AXIS)) != VP_OK ||
+            (r = vpClassifyVolume(vpc)) != VP_OK)
+            return r;
+        return vpRenderClassifiedVolume(vpc);
+    case C_FILES:
+        /* the classified volume again from the file nm_context stored (a
+         * context file is left out: the tables its load allocates belong
+         * to the application, as in VolPack) */
+        if ((r = vpDestroyClassifiedVolume(vpc)) != VP_OK)
+            return r;
+        assert_true(lseek(fileno(cv_file), 0, SEEK_SET) == 0);
+        if ((r = vpLoadClassifiedVolume(vpc, fileno(cv_file))) != VP_OK)
+            return r;
+        return vpRenderClassifiedVolume(vpc);
+    default: /* C_RESAMPLE: the scalars, resampled into right */
+        return vpResample3D(data.scalars, TU_SMALL_X, TU_SMALL_Y, TU_SMALL_Z,
+                            right, 17, 13, 11, VP_UCHAR, VP_GAUSSIAN_FILTER);
     }
 }
 
@@ -91,8 +134,8 @@ static void nm_run(const nm_case *k, const tu_rview *v)
     const size_t n = (size_t)v->w * v->h * v->bpp;
     vpContext *vpc = nm_context(k, v, rl);
     int fail_at, failures = 0, absorbed = 0;
-    memset(rl, 0, n);
-    memset(rr, 0, n);
+    memset(rl, 0xA5, n);
+    memset(rr, 0x5A, n);
     assert_int_equal(nm_call(vpc, k, rl, rr), VP_OK);
     vpDestroyContext(vpc);
     for (fail_at = 1;; fail_at++) {
@@ -114,12 +157,11 @@ static void nm_run(const nm_case *k, const tu_rview *v)
         failures++;
         if (rc == VP_OK) {
             /* a way around the allocation: the same images */
-            if (memcmp(l, rl, n) != 0 ||
-                (k->call == C_STEREO && memcmp(r, rr, n) != 0))
+            if (memcmp(l, rl, n) != 0 || memcmp(r, rr, n) != 0)
                 fail_msg("%s: allocation %d failed, the call succeeded with "
                          "other images (%zu and %zu bytes)", k->name,
                          fail_at, tu_count_diff(l, rl, n),
-                         k->call == C_STEREO ? tu_count_diff(r, rr, n) : 0);
+                         tu_count_diff(r, rr, n));
             absorbed++;
             vpDestroyContext(vpc);
             continue;
@@ -127,7 +169,8 @@ static void nm_run(const nm_case *k, const tu_rview *v)
         if (rc != VPERROR_NO_MEMORY)
             fail_msg("%s: allocation %d failed, the call returned %s",
                      k->name, fail_at, tu_error_name(rc));
-        code = vpGetError(vpc);
+        /* (vpResample3D has no context to record it in) */
+        code = k->call == C_RESAMPLE ? VPERROR_NO_MEMORY : vpGetError(vpc);
         if (code != VPERROR_NO_MEMORY)
             fail_msg("%s: allocation %d failed, vpGetError gave %s",
                      k->name, fail_at, tu_error_name(code));
@@ -137,12 +180,11 @@ static void nm_run(const nm_case *k, const tu_rview *v)
         if (rc != VP_OK)
             fail_msg("%s: after allocation %d failed, the call again "
                      "returned %s", k->name, fail_at, tu_error_name(rc));
-        if (memcmp(l, rl, n) != 0 ||
-            (k->call == C_STEREO && memcmp(r, rr, n) != 0))
+        if (memcmp(l, rl, n) != 0 || memcmp(r, rr, n) != 0)
             fail_msg("%s: after allocation %d failed, the images differ "
                      "from a context that never ran out (%zu and %zu "
                      "bytes)", k->name, fail_at, tu_count_diff(l, rl, n),
-                     k->call == C_STEREO ? tu_count_diff(r, rr, n) : 0);
+                     tu_count_diff(r, rr, n));
         vpDestroyContext(vpc);
     }
     print_message("# %s: %d allocations made to fail in turn, %d of them "
@@ -187,9 +229,18 @@ static void test_renders_nomem(void **state)
         { C_RAYCAST, 1, 0, 0, 0, 0, 1, "vpRenderRayCast" },
         { C_CLASSIFY, 1, 0, 0, 0, 0, 1, "vpClassifyVolume" },
         { C_OCTREE, 1, 0, 0, 0, 0, 1, "vpCreateMinMaxOctree" },
+        { C_BRUTE, 1, 0, 0, 0, 0, 1, "vpBruteForceRender" },
+        { C_SCALARS, 1, 0, 0, 0, 0, 1, "vpClassifyScalars" },
+        { C_NORMALS, 3, 0, 0, 0, 0, 1, "vpVolumeNormals, RGB" },
+        { C_TRANSPOSE, 1, 0, 0, 0, 0, 1, "vpTranspose" },
+        { C_FILES, 1, 0, 0, 0, 0, 1, "vpLoadClassifiedVolume" },
+        { C_RESAMPLE, 1, 0, 0, 0, 0, 1, "vpResample3D" },
     };
     (void)state;
     run_cases(cases, (int)(sizeof(cases) / sizeof(cases[0])));
+    if (cv_file != NULL)
+        fclose(cv_file);
+    cv_file = NULL;
 }
 
 static void test_stereo_nomem(void **state)
