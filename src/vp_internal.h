@@ -230,12 +230,12 @@ struct _vp_context {
 /* Records code as the context's error unless one is already pending;
  * returns code.  vpc may be NULL (nothing is recorded). */
 vpResult vp_error(vpContext *vpc, vpResult code);
-/* Allocation through the context's logging callbacks; NULL on failure
- * (the caller returns VPERROR_NO_MEMORY).  vpc may be NULL. */
 /* Tests only (the shared library does not export it): when above 0, the
  * allocation by vp_alloc, vp_calloc or vp_realloc that brings it to 0
  * fails, as if memory had run out.  Set it only while no render runs. */
 extern long vp_test_fail_alloc;
+/* Allocation through the context's logging callbacks; NULL on failure
+ * (the caller returns VPERROR_NO_MEMORY).  vpc may be NULL. */
 void *vp_alloc(vpContext *vpc, size_t bytes, const char *use);
 void *vp_calloc(vpContext *vpc, size_t bytes, const char *use);
 void *vp_realloc(vpContext *vpc, void *ptr, size_t bytes, const char *use);
