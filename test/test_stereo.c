@@ -629,10 +629,12 @@ static void test_zero_opacity_samples(void **state)
  * Random views of a small synthetic volume: any orientation (so rows of
  * a target can fall outside its image and the eyes on different axes),
  * any angle up to the maximum, odd image sizes, every pixel type of the
- * channel count, three ray cutoffs.  The exact properties must hold in
- * every one: the left-eye mode's left image and both LINEAR images equal
- * VP_STEREO_SEPARATE's byte for byte, a fall-back render equals it in
- * every mode, every fifth view at angle 0 gives the mono render in both
+ * channel count, three ray cutoffs, depth cueing on every other view,
+ * shadows on every seventh.  The exact properties must hold in every
+ * one: the left-eye mode's left image and both LINEAR images equal
+ * VP_STEREO_SEPARATE's byte for byte, a fall-back render and a shadowed
+ * one (two exact renders) equal it in every mode, every fifth view at
+ * angle 0 gives the mono render in both
  * eyes in every mode, and rendering again (on one, two or three threads,
  * and every eighth view in a fresh context) gives the same images:
  * nothing a render leaves in the context's buffers may change the next
@@ -700,13 +702,14 @@ static void random_views(int channels, int nconf, unsigned seed)
                 if (pol == VP_STEREO_FELL_BACK) fell++; else shared++;
                 if (modes[m] == VP_STEREO_LEFT_EYE ||
                     reprojs[r] == VP_REPROJECT_LINEAR ||
-                    pol == VP_STEREO_FELL_BACK)
+                    pol == VP_STEREO_FELL_BACK || v.shadow)
                     if (memcmp(el, sl, n) != 0)
                         fail_msg("%s mode %d reproj %d: left differs from "
                                  "separate in %zu bytes", v.text, modes[m],
                                  reprojs[r], tu_count_diff(el, sl, n));
+                /* (with shadows every mode makes two exact renders) */
                 if (reprojs[r] == VP_REPROJECT_LINEAR ||
-                    pol == VP_STEREO_FELL_BACK)
+                    pol == VP_STEREO_FELL_BACK || v.shadow)
                     if (memcmp(er, sr, n) != 0)
                         fail_msg("%s mode %d reproj %d: right differs from "
                                  "separate in %zu bytes", v.text, modes[m],

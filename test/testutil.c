@@ -643,9 +643,11 @@ vpContext *tu_small_scene(tu_small *d, int channels)
          vpSetClassifierTable(vpc, 1, 2, d->gramp, sizeof(d->gramp)) == VP_OK &&
          vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05) == VP_OK &&
          vpClassifyVolume(vpc) == VP_OK &&
-         vpSetLookupShader(vpc, channels, 1, 0, d->shade,
-                           (VP_NORM_MAX + 1) * channels * sizeof(float), 0,
-                           NULL, 0) == VP_OK &&
+         vpSetShadowLookupShader(vpc, channels, 1, 0, d->shade,
+                                 (VP_NORM_MAX + 1) * channels *
+                                 sizeof(float), 0, NULL, 0, d->shadow,
+                                 (VP_NORM_MAX + 1) * channels *
+                                 sizeof(float)) == VP_OK &&
          vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, 0.6,
                        0.5, 0.4) == VP_OK &&
          vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, 0.3, 0.2, 1.0) == VP_OK &&
@@ -678,11 +680,12 @@ void tu_random_view(unsigned *seed, int index, int channels, int max_size,
     v->bpp = channels == 1 ? grey_bpp[pt] : colour_bpp[pt];
     v->cutoff = cutoffs[index % 3];
     v->depth_cue = index % 2;
+    v->shadow = index % 7 == 3;
     snprintf(v->text, sizeof(v->text), "%d channel(s), view %d (rotations "
-             "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f%s)",
+             "%.1f %.1f %.1f, %.2f deg, %dx%d type %d, cutoff %.2f%s%s)",
              channels, index, v->rot[0], v->rot[1], v->rot[2], v->angle,
              v->w, v->h, v->type, v->cutoff,
-             v->depth_cue ? ", depth cue" : "");
+             v->depth_cue ? ", depth cue" : "", v->shadow ? ", shadows" : "");
 }
 
 vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
@@ -698,6 +701,10 @@ vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
         (r = vpRotate(vpc, VP_X_AXIS, v->rot[0])) != VP_OK ||
         (r = vpRotate(vpc, VP_Y_AXIS, v->rot[1])) != VP_OK ||
         (r = vpRotate(vpc, VP_Z_AXIS, v->rot[2])) != VP_OK ||
+        /* (the shade table depends on MODEL, and with shadows on puts
+         * the shadow light apart) */
+        (r = vpEnable(vpc, VP_SHADOW, v->shadow)) != VP_OK ||
+        (r = vpShadeTable(vpc)) != VP_OK ||
         (r = vpSetImage(vpc, img, v->w, v->h, v->w * v->bpp, v->type)) !=
             VP_OK)
         return r;

@@ -171,14 +171,16 @@ typedef struct {
     unsigned char scalars[TU_SMALL_N];
     float dramp[256], gramp[VP_GRAD_MAX + 1];
     float shade[(VP_NORM_MAX + 1) * 3];
+    float shadow[(VP_NORM_MAX + 1) * 3];
 } tu_small;
 
 /*
  * A classified and shaded 23x19x15 blob with a sine texture: 4-byte raw
  * voxels (normal, density, gradient) through vpVolumeNormals, density and
- * gradient ramps, VP_MIN_VOXEL_OPACITY 0.05, a lookup shader of
- * `channels` (1 or 3) channels, one material, VP_LIGHT0.  The same d
- * always gives the same scene.  NULL on any failure.
+ * gradient ramps, VP_MIN_VOXEL_OPACITY 0.05, a shadow lookup shader of
+ * `channels` (1 or 3) channels (shadows off), one material, VP_LIGHT0
+ * (the shadow light).  The same d always gives the same scene.  NULL on
+ * any failure.
  */
 vpContext *tu_small_scene(tu_small *d, int channels);
 
@@ -188,20 +190,21 @@ typedef struct {
     double angle;               /* a stereo angle in [0, VP_STEREO_ANGLE_MAX) */
     double cutoff;              /* VP_MAX_RAY_OPACITY: 0.95, 1.0 or 0.6 */
     int depth_cue;              /* VP_DEPTH_CUE on (every other view) */
+    int shadow;                 /* VP_SHADOW on (every seventh view) */
     int w, h;                   /* image size, 24 .. max_size */
     int type, bpp;              /* a pixel type of the channel count */
     char text[200];             /* the view, for failure messages */
 } tu_rview;
 
 /* View number `index` from *seed: any orientation, angle and size; every
- * pixel type of `channels` (1 or 3) channels; the cutoff and depth cueing
- * by index. */
+ * pixel type of `channels` (1 or 3) channels; the cutoff, depth cueing
+ * and shadows by index. */
 void tu_random_view(unsigned *seed, int index, int channels, int max_size,
                     tu_rview *v);
 
 /* MODEL = identity, then the view's rotations; its VP_MAX_RAY_OPACITY,
- * VP_STEREO_ANGLE, depth cueing and image (img, packed rows);
- * VP_NUM_THREADS. */
+ * VP_STEREO_ANGLE, depth cueing, shadows (and vpShadeTable) and image
+ * (img, packed rows); VP_NUM_THREADS. */
 vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
                         unsigned char *img, int threads);
 
