@@ -654,6 +654,20 @@ static void rv_set(vpContext *vpc, const tu_rview *v, unsigned char *img,
     assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, reproj), VP_OK);
 }
 
+/* Fails, saying how many bytes differ, unless image l equals l0 and r
+ * equals r0 (a NULL reference is not compared). */
+static void rv_expect(const tu_rview *v, int mode, int reproj,
+                      const char *what, const unsigned char *l,
+                      const unsigned char *l0, const unsigned char *r,
+                      const unsigned char *r0, size_t n)
+{
+    const size_t dl = l0 != NULL ? tu_count_diff(l, l0, n) : 0;
+    const size_t dr = r0 != NULL ? tu_count_diff(r, r0, n) : 0;
+    if (dl != 0 || dr != 0)
+        fail_msg("%s mode %d reproj %d, %s: left %zu and right %zu bytes "
+                 "differ", v->text, mode, reproj, what, dl, dr);
+}
+
 static void random_views(int channels, int nconf, unsigned seed)
 {
     static tu_small d;
@@ -681,12 +695,8 @@ static void random_views(int channels, int nconf, unsigned seed)
                 for (r = 0; r < NREPROJ; r++) {
                     rv_set(vpc, &v0, el, modes[m], reprojs[r], 1);
                     assert_int_equal(vpRenderStereo(vpc, el, er), VP_OK);
-                    if (memcmp(el, sl, n) != 0 || memcmp(er, sl, n) != 0)
-                        fail_msg("%s at angle 0, mode %d reproj %d: left %zu "
-                                 "and right %zu bytes differ from mono",
-                                 v.text, modes[m], reprojs[r],
-                                 tu_count_diff(el, sl, n),
-                                 tu_count_diff(er, sl, n));
+                    rv_expect(&v, modes[m], reprojs[r],
+                              "angle 0 against mono", el, sl, er, sl, n);
                 }
         }
         rv_set(vpc, &v, el, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1);
@@ -700,40 +710,30 @@ static void random_views(int channels, int nconf, unsigned seed)
                 assert_int_equal(vpGeti(vpc, VP_STEREO_AXIS_POLICY, &pol),
                                  VP_OK);
                 if (pol == VP_STEREO_FELL_BACK) fell++; else shared++;
-                if (modes[m] == VP_STEREO_LEFT_EYE ||
-                    reprojs[r] == VP_REPROJECT_LINEAR ||
-                    pol == VP_STEREO_FELL_BACK || v.shadow)
-                    if (memcmp(el, sl, n) != 0)
-                        fail_msg("%s mode %d reproj %d: left differs from "
-                                 "separate in %zu bytes", v.text, modes[m],
-                                 reprojs[r], tu_count_diff(el, sl, n));
-                /* (with shadows every mode makes two exact renders) */
-                if (reprojs[r] == VP_REPROJECT_LINEAR ||
-                    pol == VP_STEREO_FELL_BACK || v.shadow)
-                    if (memcmp(er, sr, n) != 0)
-                        fail_msg("%s mode %d reproj %d: right differs from "
-                                 "separate in %zu bytes", v.text, modes[m],
-                                 reprojs[r], tu_count_diff(er, sr, n));
+                {
+                    /* the eyes that must be exact: the left eye's own
+                     * render, LINEAR, and two exact renders (a fall-back,
+                     * or shadows on) */
+                    const int exact = reprojs[r] == VP_REPROJECT_LINEAR ||
+                                      pol == VP_STEREO_FELL_BACK || v.shadow;
+                    rv_expect(&v, modes[m], reprojs[r], "against separate",
+                              el, exact || modes[m] == VP_STEREO_LEFT_EYE
+                                      ? sl : NULL,
+                              er, exact ? sr : NULL, n);
+                }
                 assert_int_equal(vpSeti(vpc, VP_NUM_THREADS, threads), VP_OK);
                 assert_int_equal(vpRenderStereo(vpc, tl, tr), VP_OK);
-                if (memcmp(tl, el, n) != 0 || memcmp(tr, er, n) != 0)
-                    fail_msg("%s mode %d reproj %d: rendered again on %d "
-                             "thread(s), left %zu and right %zu bytes "
-                             "differ", v.text, modes[m], reprojs[r], threads,
-                             tu_count_diff(tl, el, n),
-                             tu_count_diff(tr, er, n));
+                rv_expect(&v, modes[m], reprojs[r],
+                          threads > 1 ? "rendered again on threads"
+                                      : "rendered again", tl, el, tr, er, n);
                 if (c % 8 == 0) {
                     /* the same view in a context that rendered nothing */
                     vpContext *fresh = tu_small_scene(&d, channels);
                     assert_non_null(fresh);
                     rv_set(fresh, &v, tl, modes[m], reprojs[r], 1);
                     assert_int_equal(vpRenderStereo(fresh, tl, tr), VP_OK);
-                    if (memcmp(tl, el, n) != 0 || memcmp(tr, er, n) != 0)
-                        fail_msg("%s mode %d reproj %d: a fresh context "
-                                 "differs, left %zu and right %zu bytes",
-                                 v.text, modes[m], reprojs[r],
-                                 tu_count_diff(tl, el, n),
-                                 tu_count_diff(tr, er, n));
+                    rv_expect(&v, modes[m], reprojs[r], "a fresh context",
+                              tl, el, tr, er, n);
                     vpDestroyContext(fresh);
                 }
             }
