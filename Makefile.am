@@ -36,7 +36,9 @@ libvolpack_core_la_SOURCES = \
 	src/matrix.c \
 	src/view.c \
 	src/shade.c \
+	src/kernel.h \
 	src/composite.c \
+	src/composite_stereo.c \
 	src/composite_body.h \
 	src/warp.c \
 	src/render.c \
