@@ -6,8 +6,10 @@
  *   KSHADE  0: lookup, one material; 1: lookup, several materials;
  *           2: shade callback
  *   KSTEREO 0: one intermediate image; 1: also re-project onto the
- *           stereo targets of ka->st, nearest; 2: linear (see
- *           vpStereoTargets in composite.c)
+ *           stereo targets of ka->st, nearest, a segment accumulated per
+ *           sample; 2: linear; 3: nearest, segments read off the rendered
+ *           pixel's own sums (the mono loop, with hooks per slice, per row
+ *           and where a pixel fills: see composite_stereo.c)
  *   KEYES   (stereo) the number of targets, 1 or 2; 0: st->count
  *   KSHADOW 0 or 1: voxels lit through the shadow buffer of ka->sh
  *           (lookup shading, mono only)
@@ -106,6 +108,35 @@
 #define LOAD_T(rec, a, c) LOADX(rec, a, c, opc, sdc, sft[p])
 #define LOAD_B(rec, a, c) LOADX(rec, a, c, opc, sdc, sfb[p])
 
+/* The record layout and the tables LOADX reads, as locals of a kernel
+ * (the common 4-byte record, colour field at 0 and opacity byte at 3, as
+ * constants: three registers more for the inner loop). */
+#undef KRECORD_LAYOUT
+#if KREC4
+#define KRECORD_LAYOUT const int bpv = 4, bpv1 = 3, coff = 0
+#else
+#define KRECORD_LAYOUT                                                     \
+    const int bpv = ka->bpv, bpv1 = ka->bpv - 1, coff = ka->color_off
+#endif
+#undef KRECORD_SHADE
+#if KSHADE == 1
+#define KRECORD_SHADE                                                      \
+    const int woff = ka->weight_off, nm = ka->nm;                          \
+    const unsigned wmax = ka->weight_max;                                  \
+    const float *wtab = ka->weight_table;                                  \
+    const float *ctab = ka->color_table
+#elif KSHADE == 0
+#define KRECORD_SHADE const float *ctab = ka->color_table
+#else
+#define KRECORD_SHADE const int no_table_ = 0; (void)no_table_
+#endif
+#undef KRECORD_TABLES
+#define KRECORD_TABLES                                                     \
+    KRECORD_LAYOUT;                                                        \
+    const unsigned cmax = ka->color_max;                                   \
+    KRECORD_SHADE;                                                         \
+    const float *opc = ka->opc
+
 /* RELOAD_PREV(m, base, d0, d, pr, pa, pc, LOAD): after a skip over
  * opaque pixels to pixel p + 1, voxel p of one scanline (the new previous
  * voxel; zero if transparent) and its cursor d at the first record after
@@ -138,7 +169,7 @@
  * values live).  A skip over opaque pixels ends the chunk (q = -1). */
 #undef HP_PRE_
 #undef HP_IN_
-#if KSTEREO
+#if KSTEREO == 1 || KSTEREO == 2
 /* every pass of a chunk's loop sets have_prev, which only code after the
  * chunk reads: set once, it leaves the stereo loop a register (stored
  * per sample it was one of the loop's spills); the mono loop keeps it
@@ -182,32 +213,75 @@ for (q = 0; q < n; q++) {                                                  \
     p++;                                                                   \
 }
 
+#if KSTEREO == 3
+#undef VP_CAT_
+#undef VP_CAT
+#define VP_CAT_(a, b) a##b
+#define VP_CAT(a, b) VP_CAT_(a, b)
+/* The pending pixels of one row (composite_stereo.c): each takes this
+ * slice's sample, re-sampled from the records, for its targets.  Out of
+ * the kernel, so that the sample loop keeps the mono loop's registers. */
+static __attribute__((noinline)) void VP_CAT(KNAME, _pend)(vpKArgs *ka,
+                                                          const vpSumRow *sr)
+{
+    KRECORD_TABLES;
+    const float sdc = sr->sdc;
+    const float wTL = sr->w[0], wTR = sr->w[1], wBL = sr->w[2], wBR = sr->w[3];
+    vpStereoTargets *st = ka->st;
+    const int icount = ka->v->icount, r = sr->r, su = sr->su;
+    int e, w;
+    (void)coff;
+    (void)cmax;
+    for (e = 0; e < NEYES; e++) {
+        vpEyeTarget *t = &st->t[e];
+        const uint64_t *pw = t->pend + (size_t)r * st->mw;
+        if (t->npend[r] == 0)
+            continue;
+        for (w = 0; w < st->mw; w++) {
+            uint64_t b = pw[w];
+            while (b != 0) {
+                const int x = 64 * w + vp_ctz64(b);
+                const int p = x - su;
+                float pta = 0, ptc[KCH], cta = 0, ctc[KCH];
+                float pba = 0, pbc[KCH], cba = 0, cbc[KCH];
+                b &= b - 1;
+                if (p < 0 || p > icount)
+                    continue;
+                SUM_VOXEL(sum_voxel(sr->tm, sr->tb, sr->td0, p - 1, icount,
+                                    bpv), pta, ptc, LOAD_T);
+                SUM_VOXEL(sum_voxel(sr->tm, sr->tb, sr->td0, p, icount, bpv),
+                          cta, ctc, LOAD_T);
+                SUM_VOXEL(sum_voxel(sr->bm, sr->bb, sr->bd0, p - 1, icount,
+                                    bpv), pba, pbc, LOAD_B);
+                SUM_VOXEL(sum_voxel(sr->bm, sr->bb, sr->bd0, p, icount, bpv),
+                          cba, cbc, LOAD_B);
+                {
+                    RESAMPLE();
+                    if (aa_ > st->seg_min) {
+                        float s4[4] = { 0.0f, 0.0f, 0.0f, aa_ };
+                        for (c_ = 0; c_ < KCH; c_++)
+                            s4[c_] = cc_[c_];
+                        if (KCH == 1)
+                            sum_pend_g(st, t, r, (unsigned)x, s4);
+                        else
+                            sum_pend_c(st, t, r, (unsigned)x, s4);
+                    }
+                }
+            }
+        }
+    }
+}
+#endif
+
 static void KNAME(vpKArgs *ka)
 {
     const vpView *v = ka->v;
     const vpRLE *rle = ka->rle;
     vpIntImage *ib = ka->ib;
-#if KREC4
-    /* the common record: a 2-byte colour field at 0, the opacity byte at
-     * 3; constants free three registers for the inner loop */
-    const int bpv = 4, bpv1 = 3, coff = 0;
-#else
-    const int bpv = ka->bpv, bpv1 = ka->bpv - 1;
-    const int coff = ka->color_off;
-#endif
-    const unsigned cmax = ka->color_max;
-#if KSHADE == 1
-    const int woff = ka->weight_off, nm = ka->nm;
-    const unsigned wmax = ka->weight_max;
-    const float *wtab = ka->weight_table;
-#endif
-#if KSHADE != 2
-    const float *ctab = ka->color_table;
-#endif
+    KRECORD_TABLES;
 #if KSHADOW
     const float *stab = ka->shadow_table;
 #endif
-    const float *opc = ka->opc;
     const float minop = ka->min_opacity;
 #if KSTEREO == 1
     /* the least opacity a segment takes: above 0, so that an open segment
@@ -230,6 +304,11 @@ static void KNAME(vpKArgs *ka)
     int kk;
 #if KSTEREO
     vpStereoTargets *st = ka->st;
+#endif
+#if KSTEREO == 3
+    /* the rendered pixel's opacity at which the fill hook runs: the ray
+     * cutoff, or the guard below it (composite_stereo.c) */
+    const double fillop = st->fill_opacity;
 #endif
     (void)coff;
     (void)cmax;
@@ -254,8 +333,10 @@ static void KNAME(vpKArgs *ka)
         if (sv < 0) sv = 0;
         if (ka->dc)
             sdc = (float)(ka->dc_scale * exp(ka->dc_step * kk));
-#if KSTEREO
+#if KSTEREO == 1 || KSTEREO == 2
         vp_stereo_slice(ka, st, k, slu, slv, su);
+#elif KSTEREO == 3
+        vp_sum_slice(ka, st, k, slu, slv, su, sv);
 #endif
 #if KSHADOW
         vp_shadow_slice(ka, ka->sh, kk);
@@ -292,7 +373,7 @@ static void KNAME(vpKArgs *ka)
             if (ka->band_count > 1 &&
                 ((sv + j) / VP_BAND_ROWS) % ka->band_count != ka->band)
                 continue;
-#if KSTEREO
+#if KSTEREO == 1 || KSTEREO == 2
             int skip_s_ = 0;        /* the run PIXEL_OPAQUE found */
 #if KEYES == 2
             int tk0_ = 0, tk1_ = 0; /* middle eye: the targets taking p */
@@ -332,6 +413,9 @@ static void KNAME(vpKArgs *ka)
                 bb = rle->mask_base + s * nw;
                 bd = bd0 = rle->data + rle->scan_data[s] * bpv;
             }
+#if KSTEREO == 3
+            int nfq_ = 0;           /* pixels queued for SUM_FILLS */
+#endif
 
             while (p < icount) {
                 /* a chunk: from p to where either scanline's bit changes */
@@ -366,6 +450,16 @@ static void KNAME(vpKArgs *ka)
                 crt = crb = NULL;
                 SAMPLE_AND_COMPOSITE(p);
             }
+#if KSTEREO == 3
+            /* the row's pending pixels first: a pixel that filled in this
+             * row has had this slice's sample */
+            if (st->npall[sv + j] != 0) {
+                const vpSumRow sr_ = { tm, bm, tb, bb, td0, bd0, sv + j, su,
+                                       sdc, { wTL, wTR, wBL, wBR } };
+                VP_CAT(KNAME, _pend)(ka, &sr_);
+            }
+            SUM_FILLS(sv + j);
+#endif
             (void)prt; (void)prb; (void)crt; (void)crb;
             (void)lnk_end;
         }

@@ -151,6 +151,34 @@ static void stereo_flush(vpStereoTargets *st, vpEyeTarget *t)
         flush_body(st, t, 3);
 }
 
+/* Target t's offset from the rendered slice k at (slu, slv): rounded to
+ * whole pixels into t's (nu, nv), the remainder into (ru, rv).  Returns
+ * whether the rounded offset changed, after flushing t with flush (the
+ * first slice sets it without). */
+static int target_offset(vpStereoTargets *st, vpEyeTarget *t, int k,
+                         double slu, double slv,
+                         void (*flush)(vpStereoTargets *, vpEyeTarget *),
+                         int *remap)
+{
+    const double ou = t->v.shear_i * k + t->v.trans_i - slu;
+    const double ov = t->v.shear_j * k + t->v.trans_j - slv;
+    const int nu = (int)floor(ou + 0.5), nv = (int)floor(ov + 0.5);
+    int moved = 0;
+    if (!t->started || nu != t->nu || nv != t->nv) {
+        if (t->started) {
+            flush(st, t);
+            *remap |= nv != t->nv;
+            moved = 1;
+        }
+        t->nu = nu;
+        t->nv = nv;
+        t->started = 1;
+    }
+    t->ru = (float)(ou - nu);
+    t->rv = (float)(ov - nv);
+    return moved;
+}
+
 static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             double slu, double slv, int su)
 {
@@ -160,8 +188,6 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
         vpEyeTarget *t = &st->t[e];
         const double tu = t->v.shear_i * k + t->v.trans_i;
         const double tv = t->v.shear_j * k + t->v.trans_j;
-        const double ou = tu - slu, ov = tv - slv;
-        int nu, nv;
         if (st->linear) {
             /* the target's pixel su_T + i uses the same voxel pair as the
              * rendered pixel su_R + i, with its own weights */
@@ -181,19 +207,7 @@ static void vp_stereo_slice(vpKArgs *ka, vpStereoTargets *st, int k,
                             : 1.0f;
             continue;
         }
-        nu = (int)floor(ou + 0.5);
-        nv = (int)floor(ov + 0.5);
-        if (!t->started || nu != t->nu || nv != t->nv) {
-            if (t->started) {
-                stereo_flush(st, t);
-                remap |= nv != t->nv;
-            }
-            t->nu = nu;
-            t->nv = nv;
-            t->started = 1;
-        }
-        t->ru = (float)(ou - nu);
-        t->rv = (float)(ov - nv);
+        target_offset(st, t, k, slu, slv, stereo_flush, &remap);
     }
     /* Threads own bands of rendered rows and so of target rows, while the
      * row offset holds.  When it changes, a thread would start writing
@@ -809,6 +823,732 @@ mid_skip(vpStereoTargets *st, int p, int *tk0, int *tk1, int *s)
 #define KSTEREO 2
 #include "composite_body.h"
 
+/* ---------------------------------------------------------------------
+ * Nearest re-projection with segments read off the rendered pixel's own
+ * sums.  A rendered pixel's colour C and opacity A are its samples'
+ * front-to-back "over"; the samples it took since slice k0 form the
+ * segment
+ *     C_seg = (C - C0) / (1 - A0),   A_seg = (A - A0) / (1 - A0),
+ * where (C0, A0) were its sums at k0.  So while the pixel takes samples
+ * a composited sample costs what it costs in a mono render: the kernel is
+ * the mono loop.  Segments are read off where a target's integer offset
+ * changes (the same slices for every pixel: a flush scans the pixels
+ * samples can have reached) and where the pixel fills.  1 - A0 stays
+ * above the guard VP_SUM_GUARD: from the guard on (possible only with a
+ * ray cutoff above 1 - guard) and once the rendered pixel is full while
+ * its target pixel is not, the pixel's segment is an explicit
+ * accumulator, as in the kernels above.
+ *
+ * Error: the pixel's sums carry a rounding error of at most about
+ * 2^-24 per sample; dividing by 1 - A0 >= guard multiplies it by at most
+ * 1/guard = 32, so a segment of n samples is within about n * 2^-19 of
+ * the explicit accumulator's (a grey level is 2^-8 of full scale).  The
+ * target eye's opacity correction is applied once per segment in both.
+ * ------------------------------------------------------------------- */
+
+#define VP_SUM_GUARD (1.0 / 32.0)
+
+static inline int sum_band_row(const vpStereoTargets *st, int r)
+{
+    return st->band_count <= 1 ||
+           (r / VP_BAND_ROWS) % st->band_count == st->band;
+}
+
+/* 64 bits of a row of n bits (nw words) from bit b on; bits outside the
+ * row read as 1 (a target pixel off the image takes nothing). */
+static inline uint64_t sum_word(const uint64_t *row, int nw, int n, int w)
+{
+    uint64_t x;
+    if (w < 0 || w >= nw)
+        return ~UINT64_C(0);
+    x = row[w];
+    if (w == nw - 1 && (n & 63) != 0)
+        x |= ~UINT64_C(0) << (n & 63);
+    return x;
+}
+
+static inline uint64_t sum_bits(const uint64_t *row, int nw, int n, int b)
+{
+    const int o = b & 63, w = (b - o) / 64;
+    uint64_t x = sum_word(row, nw, n, w) >> o;
+    if (o != 0)
+        x |= sum_word(row, nw, n, w + 1) << (64 - o);
+    return x;
+}
+
+/* i / W for a pixel index of the rendered image (no division) */
+static inline void sum_rowcol(const vpStereoTargets *st, size_t idx, int *r,
+                              int *x)
+{
+    const int W = st->width;
+    int64_t q = (int64_t)((double)idx * (1.0 / W));
+    if (q * W > (int64_t)idx)
+        q--;
+    else if ((q + 1) * W <= (int64_t)idx)
+        q++;
+    *r = (int)q;
+    *x = (int)((int64_t)idx - q * W);
+}
+
+/* "over" of segment (col, a) onto target pixel px (column q of a row
+ * whose full-pixel bits are fullrow), with the target's opacity
+ * correction; returns whether the pixel is full. */
+static inline __attribute__((always_inline)) int
+sum_onto(const vpStereoTargets *st, vpEyeTarget *t, float *px,
+         uint64_t *fullrow, unsigned q, float a, float *col, const int CH)
+{
+    float tt;
+    int c;
+    if (t->correct)
+        correct(t, &a, col, CH);
+    tt = 1.0f - px[CH];
+    for (c = 0; c < CH; c++)
+        px[c] += col[c] * tt;
+    px[CH] += a * tt;
+    t->composites++;
+    if (px[CH] >= st->max_opacity_f) {
+        fullrow[q >> 6] |= UINT64_C(1) << (q & 63);
+        return 1;
+    }
+    return 0;
+}
+
+/* Rendered pixel x of row r, target t, and the sample cc (colour, then
+ * opacity at 3) it has just taken (fill: 1, the pixel reached the fill
+ * hook's opacity) or that reached it while it was pending (fill: 0).
+ * Returns whether the target still takes samples at x afterwards.
+ *
+ * A full pixel whose segment so far would fill its target pixel is left
+ * as it is: the next flush finds its sums changed and composites the
+ * segment (within an offset no other rendered pixel reaches that target
+ * pixel), which fills it where the target's own render stops.  Otherwise
+ * the pixel's segment becomes an explicit accumulator for that target
+ * (bit t->expl): the segment so far, read off the sums, then each later
+ * sample, the pixel's own below the guard, or those it gets as pending.
+ * While a pixel is implicit its slot in t->seg holds its sums at the
+ * segment's start. */
+static inline __attribute__((always_inline)) int
+sum_event(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+          const float *cc, int fill, const int CH)
+{
+    const int PS = CH + 1, W = st->width, mw = st->mw;
+    const float maxopf = st->max_opacity_f;
+    const int tr = r + t->nv;
+    const unsigned TW = (unsigned)t->ib->width;
+    const unsigned q = x + (unsigned)t->nu;
+    const float *px = st->rpix + ((size_t)r * W + x) * PS;
+    float *sg = t->seg + ((size_t)r * W + x) * PS, *tp = NULL;
+    uint64_t *const xrow = t->expl + (size_t)r * mw;
+    const uint64_t bit = UINT64_C(1) << (x & 63);
+    float a = 0.0f, col[3];
+    int c;
+    if (tr >= 0 && tr < t->ib->height && q < TW) {  /* (unsigned q) */
+        tp = t->ib->pix + ((size_t)tr * TW + q) * PS;
+        if (tp[CH] >= maxopf)
+            tp = NULL;          /* full: takes nothing */
+    }
+    if (fill && !(xrow[x >> 6] & bit)) {
+        const float sa = sg[CH];
+        if (tp != NULL) {
+            const float d = 1.0f - sa;
+            /* (times d: the test without the division) */
+            if (px[CH] >= maxopf &&
+                (px[CH] - sa) * (1.0f - tp[CH]) >= (maxopf - tp[CH]) * d)
+                return 0;       /* fills it: the flush composites */
+            if (sa == 0.0f) {
+                a = px[CH];     /* the ray's first segment */
+                for (c = 0; c < CH; c++)
+                    col[c] = px[c];
+            } else {
+                const float inv = 1.0f / d;
+                a = (px[CH] - sa) * inv;
+                for (c = 0; c < CH; c++)
+                    col[c] = (px[c] - sg[c]) * inv;
+            }
+        }
+        xrow[x >> 6] |= bit;
+        for (c = 0; c <= CH; c++)
+            sg[c] = 0.0f;
+        if (tp == NULL)
+            return 0;
+        if (!(a > 0.0f))
+            return 1;
+    } else {
+        if (tp == NULL)
+            return 0;
+        a = sg[CH];
+        for (c = 0; c < CH; c++)
+            col[c] = sg[c];
+        if (cc[3] > st->seg_min) {
+            const float u = 1.0f - a;
+            for (c = 0; c < CH; c++)
+                col[c] += cc[c] * u;
+            a += cc[3] * u;
+        }
+        if (!(a > 0.0f))
+            return 1;
+    }
+    if (tp[CH] + a * (1.0f - tp[CH]) >= maxopf) {
+        /* fills the target pixel: onto it now */
+        for (c = 0; c <= CH; c++)
+            sg[c] = 0.0f;
+        if (sum_onto(st, t, tp, t->full + (size_t)tr * t->fullw, q, a, col,
+                     CH))
+            return 0;
+        return 1;               /* rounding: not full after all */
+    }
+    if (!(sg[CH] > 0.0f))
+        t->open[t->nopen++] = (uint32_t)((size_t)r * W + x);
+    for (c = 0; c < CH; c++)
+        sg[c] = col[c];
+    sg[CH] = a;
+    return 1;
+}
+
+static __attribute__((noinline)) int
+vp_sum_event_g(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+               const float *cc, int fill)
+{
+    return sum_event(st, t, r, x, cc, fill, 1);
+}
+static __attribute__((noinline)) int
+vp_sum_event_c(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+               const float *cc, int fill)
+{
+    return sum_event(st, t, r, x, cc, fill, 3);
+}
+
+/* The fill events of rendered row r, queued by the sample loop (columns
+ * su + p: the pixel reached the fill hook's opacity with the queued
+ * sample); a full pixel's link is set as in a mono render and, where a
+ * target still takes samples, its bit in t->pend.  (The loop queues and
+ * this runs after the row, so that the loop keeps the mono loop's
+ * registers.) */
+static inline __attribute__((always_inline)) void
+sum_events_body(vpStereoTargets *st, int r, int su, int n, const int CH,
+                const int NE)
+{
+    const int PS = CH + 1, W = st->width, mw = st->mw;
+    const float maxopf = st->max_opacity_f;
+    const float *const rrow = st->rpix + (size_t)r * W * PS;
+    uint32_t *const rlnk = st->rlnk + (size_t)r * W;
+    uint64_t *const frow = st->fullr + (size_t)r * mw;
+    int i, e;
+    for (i = 0; i < n; i++) {
+        const unsigned x = (unsigned)(su + st->fq[i]);
+        const float *cc = st->fqs + (size_t)i * 4;
+        const uint64_t bit = UINT64_C(1) << (x & 63);
+        const int full = rrow[(size_t)x * PS + CH] >= maxopf;
+        if (full && NE == 1) {
+            /* the common case inline: a full implicit pixel whose
+             * segment fills its target pixel (sum_event's first test) */
+            const vpEyeTarget *t = &st->t[0];
+            const int tr = r + t->nv;
+            const unsigned q = x + (unsigned)t->nu;
+            const float pa = rrow[(size_t)x * PS + CH];
+            if (tr >= 0 && tr < t->ib->height &&
+                q < (unsigned)t->ib->width &&
+                !(t->expl[(size_t)r * mw + (x >> 6)] & bit)) {
+                const float ta =
+                    t->ib->pix[((size_t)tr * t->ib->width + q) * PS + CH];
+                const float sa = t->seg[((size_t)r * W + x) * PS + CH];
+                if (ta < maxopf &&
+                    (pa - sa) * (1.0f - ta) >= (maxopf - ta) * (1.0f - sa)) {
+                    rlnk[x] = 1;
+                    frow[x >> 6] |= bit;
+                    continue;
+                }
+            }
+        }
+        for (e = 0; e < NE; e++) {
+            vpEyeTarget *t = &st->t[e];
+            const int k = CH == 1 ? vp_sum_event_g(st, t, r, x, cc, 1)
+                                  : vp_sum_event_c(st, t, r, x, cc, 1);
+            if (full && k) {
+                t->pend[(size_t)r * mw + (x >> 6)] |= bit;
+                t->npend[r]++;
+                st->npall[r]++;
+            }
+        }
+        if (full) {
+            rlnk[x] = 1;
+            frow[x >> 6] |= bit;
+        }
+    }
+}
+
+/* A pending pixel's sample (cc: colour, opacity at 3) for target t:
+ * into its explicit segment; when the target pixel takes no more, the
+ * pixel is done for it. */
+static inline __attribute__((always_inline)) void
+sum_pend_body(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+              const float *cc, const int CH)
+{
+    if (sum_event(st, t, r, x, cc, 0, CH))
+        return;
+    t->pend[(size_t)r * st->mw + (x >> 6)] &= ~(UINT64_C(1) << (x & 63));
+    t->npend[r]--;
+    st->npall[r]--;
+}
+
+static __attribute__((noinline)) void
+sum_pend_g(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+           const float *cc)
+{
+    sum_pend_body(st, t, r, x, cc, 1);
+}
+static __attribute__((noinline)) void
+sum_pend_c(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
+           const float *cc)
+{
+    sum_pend_body(st, t, r, x, cc, 3);
+}
+
+static __attribute__((noinline)) void
+sum_events_g1(vpStereoTargets *st, int r, int su, int n)
+{
+    sum_events_body(st, r, su, n, 1, 1);
+}
+static __attribute__((noinline)) void
+sum_events_g2(vpStereoTargets *st, int r, int su, int n)
+{
+    sum_events_body(st, r, su, n, 1, 2);
+}
+static __attribute__((noinline)) void
+sum_events_c1(vpStereoTargets *st, int r, int su, int n)
+{
+    sum_events_body(st, r, su, n, 3, 1);
+}
+static __attribute__((noinline)) void
+sum_events_c2(vpStereoTargets *st, int r, int su, int n)
+{
+    sum_events_body(st, r, su, n, 3, 2);
+}
+
+#define SUM_FILLS(R)                                                       \
+    do {                                                                   \
+        if (nfq_ != 0) {                                                   \
+            if (KCH == 1 && NEYES == 1)                                    \
+                sum_events_g1(st, (R), su, nfq_);                          \
+            else if (KCH == 1)                                             \
+                sum_events_g2(st, (R), su, nfq_);                          \
+            else if (NEYES == 1)                                           \
+                sum_events_c1(st, (R), su, nfq_);                          \
+            else                                                           \
+                sum_events_c2(st, (R), su, nfq_);                          \
+        }                                                                  \
+    } while (0)
+
+/* The pixels x0 + i (i < 64) of a rendered row whose opacity differs
+ * from their slot's, of those in cand. */
+static inline __attribute__((always_inline)) uint64_t
+sum_changed(const float *rp, const float *sp, int x0, uint64_t cand,
+            const int CH)
+{
+    const int PS = CH + 1;
+    uint64_t ch = 0;
+#if defined(__SSE2__)
+    if (CH == 1) {
+        /* two grey pixels a vector: the opacity lanes are 1 and 3 */
+        /* (every pair compared, without a branch on cand: the pairs a
+         * flush skips are random, and mispredicted the test cost more) */
+        const int lo = vp_ctz64(cand) & ~1, hi = 63 - vp_clz64(cand);
+        int i;
+        for (i = lo; i <= hi; i += 2) {
+            const __m128 a = _mm_loadu_ps(rp + (size_t)(x0 + i) * 2);
+            const __m128 s = _mm_loadu_ps(sp + (size_t)(x0 + i) * 2);
+            const int m = _mm_movemask_ps(_mm_cmpneq_ps(a, s));
+            ch |= (uint64_t)(((m >> 1) & 1) | ((m >> 2) & 2)) << i;
+        }
+        return ch & cand;
+    }
+#endif
+    while (cand != 0) {
+        const int i = vp_ctz64(cand);
+        cand &= cand - 1;
+        if (rp[(size_t)(x0 + i) * PS + CH] != sp[(size_t)(x0 + i) * PS + CH])
+            ch |= UINT64_C(1) << i;
+    }
+    return ch;
+}
+
+/* A flush of target t: every segment since the last one onto its target
+ * pixel, at the offset that held for it.  Implicit segments: the pixels
+ * of the rectangle samples have reached whose opacity changed since the
+ * slot took their sums (a change of colour alone, by rounding, stays in
+ * the sums for the next segment); a full pixel's segment ends there, and
+ * its slot becomes an empty accumulator.  Explicit ones: the list of open
+ * segments.  At the last flush (last) every slot is left zero, as the
+ * next render expects. */
+static inline __attribute__((always_inline)) void
+sum_flush_body(vpStereoTargets *st, vpEyeTarget *t, int last, const int CH)
+{
+    const int PS = CH + 1, W = st->width, mw = st->mw;
+    const int TW = t->ib->width, TH = t->ib->height;
+    const float maxopf = st->max_opacity_f;
+    const int w0 = st->clo >> 6, w1 = st->chi >> 6;
+    int r, c, w;
+    size_t n;
+    for (r = st->rlo; r <= st->rhi; r++) {
+        uint64_t *xm = t->expl + (size_t)r * mw;
+        const uint64_t *fr = st->fullr + (size_t)r * mw;
+        const float *rp = st->rpix + (size_t)r * W * PS;
+        float *sp = t->seg + (size_t)r * W * PS;
+        const int tr = r + t->nv;
+        const int onrow = tr >= 0 && tr < TH;
+        float *tp = t->ib->pix + (size_t)(onrow ? tr : 0) * TW * PS;
+        uint64_t *fullrow = t->full + (size_t)(onrow ? tr : 0) * t->fullw;
+        if (!sum_band_row(st, r))
+            continue;
+        for (w = w0; w <= w1; w++) {
+            uint64_t cand = ~xm[w];
+            if (w == w0)
+                cand &= ~UINT64_C(0) << (st->clo & 63);
+            if (w == w1 && (st->chi & 63) != 63)
+                cand &= (UINT64_C(1) << ((st->chi & 63) + 1)) - 1;
+            if (cand == 0)
+                continue;
+            if (last) {
+                /* every implicit pixel with sums: its slot goes back to
+                 * zero, after its last segment */
+                uint64_t k = cand;
+                while (k != 0) {
+                    const int x = 64 * w + vp_ctz64(k);
+                    const float *a = rp + (size_t)x * PS;
+                    float *s = sp + (size_t)x * PS;
+                    k &= k - 1;
+                    if (a[CH] == 0.0f)
+                        continue;
+                    if (a[CH] != s[CH]) {
+                        const unsigned q = (unsigned)(x + t->nu);
+                        if (onrow && q < (unsigned)TW) {
+                            float *px = tp + (size_t)q * PS;
+                            if (px[CH] < maxopf) {
+                                const float inv = 1.0f / (1.0f - s[CH]);
+                                float col[3];
+                                for (c = 0; c < CH; c++)
+                                    col[c] = (a[c] - s[c]) * inv;
+                                sum_onto(st, t, px, fullrow, q,
+                                         (a[CH] - s[CH]) * inv, col, CH);
+                            }
+                        }
+                    }
+                    for (c = 0; c <= CH; c++)
+                        s[c] = 0.0f;
+                }
+                continue;
+            }
+            cand = sum_changed(rp, sp, 64 * w, cand, CH);
+            xm[w] |= cand & fr[w];
+            while (cand != 0) {
+                const int x = 64 * w + vp_ctz64(cand);
+                const float *a = rp + (size_t)x * PS;
+                float *s = sp + (size_t)x * PS;
+                const unsigned q = (unsigned)(x + t->nu);
+                cand &= cand - 1;
+                if (onrow && q < (unsigned)TW) {
+                    float *px = tp + (size_t)q * PS;
+                    if (px[CH] < maxopf) {
+                        const float inv = 1.0f / (1.0f - s[CH]);
+                        float col[3];
+                        for (c = 0; c < CH; c++)
+                            col[c] = (a[c] - s[c]) * inv;
+                        sum_onto(st, t, px, fullrow, q,
+                                 (a[CH] - s[CH]) * inv, col, CH);
+                    }
+                }
+                if (fr[w] & (UINT64_C(1) << (x & 63)))
+                    for (c = 0; c <= CH; c++)
+                        s[c] = 0.0f;
+                else
+                    for (c = 0; c <= CH; c++)
+                        s[c] = a[c];
+            }
+        }
+    }
+    for (n = 0; n < t->nopen; n++) {
+        const size_t idx = t->open[n];
+        float *sg = t->seg + idx * PS;
+        int rr, x;
+        if (!(sg[CH] > 0.0f))
+            continue;       /* closed early, and emptied */
+        sum_rowcol(st, idx, &rr, &x);
+        {
+            const int tr = rr + t->nv;
+            const unsigned q = (unsigned)(x + t->nu);
+            if (tr >= 0 && tr < TH && q < (unsigned)TW) {
+                float *px = t->ib->pix + ((size_t)tr * TW + q) * PS;
+                if (px[CH] < maxopf) {
+                    float col[3];
+                    for (c = 0; c < CH; c++)
+                        col[c] = sg[c];
+                    sum_onto(st, t, px, t->full + (size_t)tr * t->fullw, q,
+                             sg[CH], col, CH);
+                }
+            }
+        }
+        for (c = 0; c <= CH; c++)
+            sg[c] = 0.0f;
+    }
+    t->nopen = 0;
+}
+
+static void sum_flush(vpStereoTargets *st, vpEyeTarget *t, int last)
+{
+    if (st->channels == 1)
+        sum_flush_body(st, t, last, 1);
+    else
+        sum_flush_body(st, t, last, 3);
+}
+
+/* a flush where an offset changes (not the last) */
+static void sum_flush_mid(vpStereoTargets *st, vpEyeTarget *t)
+{
+    sum_flush(st, t, 0);
+}
+
+/* After the offsets of the targets in moved (bit e) changed, and they
+ * were flushed: per such target the full rendered pixels whose new target
+ * pixel still takes samples, from the bit masks.  (Not for the others: a
+ * full pixel whose segment fills its target pixel is composited at that
+ * target's next flush, and until then its target pixel does not look
+ * full.) */
+static void sum_pending(vpStereoTargets *st, int moved)
+{
+    const int mw = st->mw;
+    const int w0 = st->clo >> 6, w1 = st->chi >> 6;
+    int r, w, e;
+    for (r = st->rlo; r <= st->rhi; r++) {
+        const uint64_t *fr = st->fullr + (size_t)r * mw;
+        int all = 0;
+        if (!sum_band_row(st, r))
+            continue;
+        for (e = 0; e < st->count; e++) {
+            vpEyeTarget *t = &st->t[e];
+            uint64_t *pm = t->pend + (size_t)r * mw;
+            const int tr = r + t->nv;
+            int n = 0;
+            if (!((moved >> e) & 1)) {
+                all += t->npend[r];
+                continue;
+            }
+            for (w = w0; w <= w1; w++) {
+                uint64_t x = 0;
+                if (fr[w] != 0 && tr >= 0 && tr < t->ib->height) {
+                    x = fr[w] & ~sum_bits(t->full + (size_t)tr * t->fullw,
+                                          t->fullw, t->ib->width,
+                                          64 * w + t->nu);
+                    n += (int)vp_popcount64(x);
+                }
+                pm[w] = x;
+            }
+            t->npend[r] = n;
+            all += n;
+        }
+        st->npall[r] = all;
+    }
+}
+
+/* Per slice: each target's offset, rounded; a flush where it changes;
+ * the rectangle grows by the slice's reach. */
+static void vp_sum_slice(vpKArgs *ka, vpStereoTargets *st, int k,
+                         double slu, double slv, int su, int sv)
+{
+    int e, remap = 0, moved = 0;
+    const int *box = ka->rle->slice_box + 4 * (size_t)k;
+    for (e = 0; e < st->count; e++) {
+        if (target_offset(st, &st->t[e], k, slu, slv, sum_flush_mid, &remap))
+            moved |= 1 << e;
+    }
+    /* the barrier as in vp_stereo_slice: a row offset change hands target
+     * rows to other threads, and sum_pending reads the new ones */
+    if (remap && st->barrier != NULL)
+        vp_barrier_wait(st->barrier);
+    if (moved && st->rlo <= st->rhi)
+        sum_pending(st, moved);
+    if (box[0] <= box[1]) {
+        /* pixel p of row j takes voxels p-1 and p of scanlines j-1, j */
+        const int r0 = sv + box[2], r1 = sv + box[3] + 1;
+        const int c0 = su + box[0], c1 = su + box[1] + 1;
+        if (r0 < st->rlo) st->rlo = r0;
+        if (r1 > st->rhi) st->rhi = r1 < st->height ? r1 : st->height - 1;
+        if (c0 < st->clo) st->clo = c0;
+        if (c1 > st->chi) st->chi = c1 < st->width ? c1 : st->width - 1;
+    }
+}
+
+/* A row of a slice, for the pending sampler: the two voxel scanlines
+ * (mask, counts, records), the rendered row and column offset, the depth
+ * cue and the bilinear weights (TL, TR, BL, BR). */
+typedef struct {
+    const uint64_t *tm, *bm;
+    const uint32_t *tb, *bb;
+    const unsigned char *td0, *bd0;
+    int r, su;
+    float sdc;
+    float w[4];
+} vpSumRow;
+
+/* The voxel at i of a scanline (mask m, counts b, records d0), or NULL
+ * when it is transparent or off the scanline. */
+static inline const unsigned char *
+sum_voxel(const uint64_t *m, const uint32_t *b, const unsigned char *d0,
+          int i, int n, int bpv)
+{
+    uint64_t w;
+    unsigned o;
+    if (i < 0 || i >= n)
+        return NULL;
+    w = m[i >> 6];
+    o = (unsigned)i & 63u;
+    if (!((w >> o) & 1u))
+        return NULL;
+    return d0 + (size_t)(b[i >> 6] +
+                         vp_popcount64(w & ((UINT64_C(1) << o) - 1))) * bpv;
+}
+
+#define SUM_VOXEL(rec, a, c, LOAD)                                         \
+    do {                                                                   \
+        if ((rec) != NULL) { LOAD(rec, a, c); }                            \
+        else { int z_; (a) = 0.0f; for (z_ = 0; z_ < KCH; z_++) (c)[z_] = 0.0f; } \
+    } while (0)
+
+#undef PIXEL_OPAQUE
+#undef OPAQUE_RUN
+#undef SAMPLE_AND_COMPOSITE
+#undef SAMPLE_AND_COMPOSITE_CHECKED
+#define PIXEL_OPAQUE(p) (lnk[p] != 0)
+#define OPAQUE_RUN(p) OPAQUE_RUN_MONO(p)
+/* the pixel queued with its sample (colour, opacity at 3) for SUM_FILLS */
+#define SUM_QUEUE(p)                                                       \
+    do {                                                                   \
+        float *fs_ = st->fqs + (size_t)nfq_ * 4;                           \
+        for (c_ = 0; c_ < KCH; c_++)                                       \
+            fs_[c_] = cc_[c_];                                             \
+        fs_[3] = aa_;                                                      \
+        st->fq[nfq_++] = (p);                                              \
+    } while (0)
+/* the mono sample, with the fill hook where the mono one marks the pixel
+ * opaque */
+#define SAMPLE_AND_COMPOSITE(p)                                            \
+    do {                                                                   \
+        RESAMPLE();                                                        \
+        if (aa_ > minop && lnk[p] == 0)                                    \
+            COMPOSITE_OVER(p, fillop, SUM_QUEUE(p));                       \
+    } while (0)
+#define SAMPLE_AND_COMPOSITE_CHECKED(p) SAMPLE_AND_COMPOSITE(p)
+
+#define KNAME comps1_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps1_g1_r4
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 1
+#define KREC4 1
+#include "composite_body.h"
+
+#define KNAME comps1_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps1_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps1_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps1_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps1_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 3
+#define KEYES 1
+#include "composite_body.h"
+
+#define KNAME comps2_g1
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME comps2_g1_r4
+#define KCH 1
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 2
+#define KREC4 1
+#include "composite_body.h"
+
+#define KNAME comps2_gn
+#define KCH 1
+#define KSHADE 1
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME comps2_gp
+#define KCH 1
+#define KSHADE 2
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME comps2_c1
+#define KCH 3
+#define KSHADE 0
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME comps2_cn
+#define KCH 3
+#define KSHADE 1
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+#define KNAME comps2_cp
+#define KCH 3
+#define KSHADE 2
+#define KSTEREO 3
+#define KEYES 2
+#include "composite_body.h"
+
+/* [one target, two][shading][gray, rgb] */
+static const vpKernel sum_kernels[2][3][2] = {
+    { { comps1_g1, comps1_c1 },
+      { comps1_gn, comps1_cn },
+      { comps1_gp, comps1_cp } },
+    { { comps2_g1, comps2_c1 },
+      { comps2_gn, comps2_cn },
+      { comps2_gp, comps2_cp } },
+};
+
+
 /* [nearest, one target; nearest, two; linear][shading][gray, rgb] */
 static const vpKernel stereo_kernels[3][3][2] = {
     { { compsl_g1, compsl_c1 },
@@ -828,8 +1568,12 @@ static void stereo_finish(vpStereoTargets *st)
     int e;
     if (!st->linear)
         for (e = 0; e < st->count; e++)
-            if (st->t[e].started)
-                stereo_flush(st, &st->t[e]);
+            if (st->t[e].started) {
+                if (st->sums)
+                    sum_flush(st, &st->t[e], 1);
+                else
+                    stereo_flush(st, &st->t[e]);
+            }
 }
 
 /* VP_REPROJECT_SUBPIXEL.  A segment lands on the target pixel of the
@@ -992,6 +1736,12 @@ static int stereo_bands(vpContext *vpc, vpKArgs *ka, vpKernel kernel, int n)
             rows += (r / VP_BAND_ROWS) % n == i;
         b->st[i] = *st;
         b->st[i].barrier = &b->barrier;
+        b->st[i].band = i;
+        b->st[i].band_count = n;
+        if (st->sums) {
+            b->st[i].fqs = st->fqs + (size_t)i * (st->width + 1) * 4;
+            b->st[i].fq = st->fq + (size_t)i * (st->width + 1);
+        }
         for (e = 0; e < st->count; e++) {
             b->st[i].t[e].nopen = 0;
             if (!st->linear)
@@ -1033,6 +1783,21 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
     st->direct = ka->direct;
     st->max_opacity_f = vp_float_at_least(ka->max_opacity);
     st->min_opacity = ka->min_opacity;
+    st->seg_min = ka->min_opacity > 0.0f ? ka->min_opacity : 0.0f;
+    st->band = 0;
+    st->band_count = 1;
+    if (st->sums) {
+        /* below the guard a segment read off the sums would divide by
+         * less than VP_SUM_GUARD: the fill hook runs from there on */
+        st->fill_opacity = ka->max_opacity < 1.0 - VP_SUM_GUARD
+                               ? ka->max_opacity : 1.0 - VP_SUM_GUARD;
+        st->rpix = ka->ib->pix;
+        st->rlnk = ka->ib->lnk;
+        st->rlo = st->height;
+        st->rhi = -1;
+        st->clo = st->width;
+        st->chi = -1;
+    }
     for (e = 0; e < st->count; e++) {
         vpEyeTarget *t = &st->t[e];
         double Lt = sqrt(1.0 + t->v.shear_i * t->v.shear_i +
@@ -1071,10 +1836,17 @@ vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka)
                                          : st->direct ? 0 : 1]
                                         [vp_kernel_shading(vpc)]
                                         [vpc->color_channels == 3];
+        if (st->sums)
+            kernel = sum_kernels[st->count - 1][vp_kernel_shading(vpc)]
+                                [vpc->color_channels == 3];
         if (kernel == compsl_g1 && vp_rec4(vpc))
             kernel = compsl_g1_r4;
         else if (kernel == compsm_g1 && vp_rec4(vpc))
             kernel = compsm_g1_r4;
+        else if (kernel == comps1_g1 && vp_rec4(vpc))
+            kernel = comps1_g1_r4;
+        else if (kernel == comps2_g1 && vp_rec4(vpc))
+            kernel = comps2_g1_r4;
         const int n = vp_band_threads(vpc, ka->ib);
         const int r = n > 1 ? stereo_bands(vpc, ka, kernel, n) : -1;
         if (r == 0)

@@ -80,7 +80,10 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
         cc_[c_] = wTL * ptc[c_] + wTR * ctc[c_] + wBL * pbc[c_] +           \
                   wBR * cbc[c_]
 
-#define COMPOSITE_DIRECT(p, on_opaque)                                     \
+/* COMPOSITE_OVER: the sample over pixel p; at opacity THR or more, the
+ * statement on_full runs (px_ is the pixel).  COMPOSITE_DIRECT: at the
+ * ray cutoff the pixel is marked opaque, then on_opaque. */
+#define COMPOSITE_OVER(p, THR, on_full)                                    \
     do {                                                                   \
         float *px_ = row + (size_t)(p) * PS;                               \
         float t_ = 1.0f - px_[KCH];                                        \
@@ -88,11 +91,12 @@ static inline int opaque_run(uint32_t *lnk, int p, int end)
             px_[c_] += cc_[c_] * t_;                                       \
         px_[KCH] += aa_ * t_;                                              \
         ncomp++;                                                           \
-        if (px_[KCH] >= maxop) {                                           \
-            lnk[p] = 1;                                                    \
-            on_opaque;                                                     \
+        if (px_[KCH] >= (THR)) {                                           \
+            on_full;                                                       \
         }                                                                  \
     } while (0)
+#define COMPOSITE_DIRECT(p, on_opaque)                                     \
+    COMPOSITE_OVER(p, maxop, lnk[p] = 1; on_opaque)
 
 typedef void (*vpKernel)(vpKArgs *);
 

@@ -78,6 +78,7 @@ void vp_rle_free(vpContext *vpc, vpRLE *rle)
     vp_free(vpc, rle->scan_data);
     vp_free(vpc, rle->mask);
     vp_free(vpc, rle->mask_base);
+    vp_free(vpc, rle->slice_box);
     vp_free(vpc, rle);
 }
 
@@ -92,6 +93,37 @@ static void set_bits(uint64_t *m, size_t a, size_t b)
     }
 }
 
+/* Each slice's bounding box of non-transparent voxels, from the masks:
+ * the stereo kernels scan only the intermediate pixels it can reach. */
+static void slice_boxes(const vpRLE *rle, const uint64_t *mask, size_t nw,
+                        int *box)
+{
+    int k, j;
+    size_t w;
+    for (k = 0; k < rle->klen; k++) {
+        int ilo = rle->ilen, ihi = -1, jlo = rle->jlen, jhi = -1;
+        for (j = 0; j < rle->jlen; j++) {
+            const uint64_t *m = mask + ((size_t)k * rle->jlen + j) * nw;
+            for (w = 0; w < nw && m[w] == 0; w++)
+                ;
+            if (w == nw)
+                continue;
+            if (j < jlo) jlo = j;
+            jhi = j;
+            if ((int)(w * 64) + vp_ctz64(m[w]) < ilo)
+                ilo = (int)(w * 64) + vp_ctz64(m[w]);
+            for (w = nw; m[w - 1] == 0; w--)
+                ;
+            if ((int)(w * 64) - 1 - vp_clz64(m[w - 1]) > ihi)
+                ihi = (int)(w * 64) - 1 - vp_clz64(m[w - 1]);
+        }
+        box[4 * k] = ilo;
+        box[4 * k + 1] = ihi;
+        box[4 * k + 2] = jlo;
+        box[4 * k + 3] = jhi;
+    }
+}
+
 vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
 {
     const size_t scans = (size_t)rle->jlen * (size_t)rle->klen;
@@ -99,6 +131,7 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
     const size_t nw = ilen > 0 ? (ilen + 63) >> 6 : 1;
     uint64_t *mask;
     uint32_t *base;
+    int *box;
     size_t s;
     vpResult r = VPERROR_BAD_VOLUME;
 
@@ -108,7 +141,9 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
         return VPERROR_NO_MEMORY;
     mask = vp_calloc(vpc, (scans + 1) * nw * sizeof(*mask), "RLE masks");
     base = vp_calloc(vpc, (scans + 1) * nw * sizeof(*base), "RLE mask counts");
-    if (mask == NULL || base == NULL) {
+    box = vp_alloc(vpc, 4 * ((size_t)rle->klen + 1) * sizeof(*box),
+                   "RLE slice boxes");
+    if (mask == NULL || base == NULL || box == NULL) {
         r = VPERROR_NO_MEMORY;
         goto fail;
     }
@@ -134,13 +169,16 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
         if (pos != ilen || n != rle->scan_data[s + 1] - rle->scan_data[s])
             goto fail;
     }
+    slice_boxes(rle, mask, nw, box);
     rle->mask = mask;
+    rle->slice_box = box;
     rle->mask_base = base;
     rle->mask_words = nw;
     return VP_OK;
 fail:
     vp_free(vpc, mask);
     vp_free(vpc, base);
+    vp_free(vpc, box);
     return r;
 }
 

@@ -332,6 +332,51 @@ static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
     return VP_OK;
 }
 
+/* Segments read off the sums (VP_REPROJECT_NEAREST): per target the bit
+ * masks of pending rendered pixels and full target pixels, and the
+ * rendered image's masks of explicit and full pixels, all zero for the
+ * render.  (The sums at a segment's start live in the target's segment
+ * slots, zero between renders like the segments.) */
+static vpResult sums_alloc(vpContext *vpc, vpStereoTargets *st,
+                           const vpIntImage *rib)
+{
+    const int w = rib->width, h = rib->height;
+    const int mw = (w + 63) / 64 + 1;
+    const size_t rw = (size_t)h * mw;
+    const size_t fq = VP_MAX_THREADS * (size_t)(w + 1);
+    uint64_t *m;
+    int e, fresh;
+    st->mw = mw;
+    /* the rendered rows' masks and counts, and each thread band's fill
+     * queue (a pixel at most once a row) */
+    m = scratch(vpc, 14, rw * sizeof(uint64_t) + (size_t)h * sizeof(int) +
+                fq * 5 * sizeof(float), &fresh);
+    if (m == NULL)
+        return vp_error(vpc, VPERROR_NO_MEMORY);
+    memset(m, 0, rw * sizeof(uint64_t) + (size_t)h * sizeof(int));
+    st->fullr = m;
+    st->npall = (int *)(void *)(m + rw);
+    st->fqs = (float *)(void *)(st->npall + h);
+    st->fq = (int *)(void *)(st->fqs + fq * 4);
+    for (e = 0; e < st->count; e++) {
+        vpEyeTarget *t = &st->t[e];
+        const int tw = (t->ib->width + 63) / 64;
+        const size_t tn = (size_t)t->ib->height * tw;
+        const size_t bytes = (2 * rw + tn) * sizeof(uint64_t) +
+                             (size_t)h * sizeof(int);
+        uint64_t *tm = scratch(vpc, 12 + e, bytes, &fresh);
+        if (tm == NULL)
+            return vp_error(vpc, VPERROR_NO_MEMORY);
+        memset(tm, 0, bytes);
+        t->pend = tm;
+        t->expl = tm + rw;
+        t->full = tm + 2 * rw;
+        t->fullw = tw;
+        t->npend = (int *)(void *)(tm + 2 * rw + tn);
+    }
+    return VP_OK;
+}
+
 vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
                         unsigned char *right_image)
 {
@@ -442,6 +487,7 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             return r;
     st.count = ntargets;
     st.linear = vpc->stereo_reprojection == VP_REPROJECT_LINEAR;
+    st.sums = vpc->stereo_reprojection == VP_REPROJECT_NEAREST;
     r = VP_OK;
     for (e = 0; e < ntargets && r == VP_OK; e++) {
         st.t[e].ib = tib[e];
@@ -449,17 +495,20 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
                          !st.linear,
                          vpc->stereo_reprojection == VP_REPROJECT_SUBPIXEL);
     }
+    if (r == VP_OK && st.sums)
+        r = sums_alloc(vpc, &st, rib);
     if (r == VP_OK) {
         t1 = vp_now_us();
-        /* the middle eye's own image is never composited (or read) */
-        if (!middle)
+        /* the middle eye's own image is composited only to read segments
+         * off its sums (it is never shown) */
+        if (!middle || st.sums)
             vp_clear_ibuf(rib);
         for (e = 0; e < ntargets; e++)
             vp_clear_ibuf(tib[e]);
         vpc->timer_us[VPTIMER_CLEAR] += vp_now_us() - t1;
 
         vp_kargs_init(vpc, &vrend, rle, rib, &ka);
-        ka.direct = !middle;
+        ka.direct = !middle || st.sums;
         ka.st = &st;
         r = vp_composite_stereo(vpc, &ka);
         for (e = 0; e < ntargets; e++) {

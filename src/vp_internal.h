@@ -63,6 +63,9 @@ typedef struct {
     uint64_t *mask;
     uint32_t *mask_base;
     size_t mask_words;
+    /* per slice k, at 4 * k: the first and last i, then the first and
+     * last j, of its non-transparent voxels (first > last: none) */
+    int *slice_box;
 } vpRLE;
 
 /* The classified volume: up to three copies; copies are built lazily. */
@@ -197,7 +200,7 @@ struct _vp_context {
      * for (0: none yet), which rarely changes from one render to the next;
      * VP_REPROJECT_SUBPIXEL: per target, the segments' offsets and the
      * target pixels' offset sums */
-#define VP_STEREO_NBUF 10
+#define VP_STEREO_NBUF 15
     void *stereo_buf[VP_STEREO_NBUF];
     size_t stereo_cap[VP_STEREO_NBUF];
     double stereo_corr_ratio[2];
@@ -300,6 +303,28 @@ static inline unsigned vp_popcount64(uint64_t x)
         ((x >> 2) & UINT64_C(0x3333333333333333));
     x = (x + (x >> 4)) & UINT64_C(0x0f0f0f0f0f0f0f0f);
     return (unsigned)((x * UINT64_C(0x0101010101010101)) >> 56);
+}
+/* The zero bits below the lowest set bit of x, and above the highest
+ * (x != 0). */
+static inline int vp_ctz64(uint64_t x)
+{
+#if defined(__GNUC__)
+    return __builtin_ctzll(x);
+#else
+    int n = 0;
+    while (!(x & 1)) { x >>= 1; n++; }
+    return n;
+#endif
+}
+static inline int vp_clz64(uint64_t x)
+{
+#if defined(__GNUC__)
+    return __builtin_clzll(x);
+#else
+    int n = 0;
+    while (!(x >> 63)) { x <<= 1; n++; }
+    return n;
+#endif
 }
 /* Makes rle's masks unless it has them: VPERROR_NO_MEMORY, or
  * VPERROR_BAD_VOLUME for runs that do not cover their scanline or do not
@@ -450,6 +475,15 @@ typedef struct {
      * added; ru, rv are set in every nearest render */
     float ru, rv;
     float *sres, *racc;
+    /* nearest, segments read off the rendered pixel's sums (st->sums):
+     * seg holds, while a rendered pixel is implicit, its sums when the
+     * segment opened; per rendered row (st->mw words) the pixels full in the
+     * rendered image whose target pixel still takes samples (pend), and
+     * those whose segment for this target is an explicit accumulator
+     * (expl); per target row (fullw words) the full target pixels (full) */
+    uint64_t *pend, *full, *expl;
+    int *npend;                 /* per rendered row: pend's bits */
+    int fullw;
 } vpEyeTarget;
 
 struct vpStereoTargets {
@@ -463,6 +497,25 @@ struct vpStereoTargets {
      * O=0.2) */
     float max_opacity_f;
     float min_opacity;
+    /* segments read off the sums (composite_stereo.c): the rendered
+     * image; the rendered opacity from which its pixel's samples take the
+     * fill hook (the ray cutoff, or the guard below it); per rendered row
+     * (mw words) the full pixels (fullr); the rectangle of rendered pixels
+     * that samples have reached (rows rlo..rhi, columns clo..chi) */
+    int sums;
+    float *rpix;
+    uint32_t *rlnk;
+    double fill_opacity;
+    float seg_min;
+    uint64_t *fullr;
+    int *npall;                 /* per rendered row: npend summed */
+    int mw;
+    /* the row's pixels (p) queued for the fill hook, and their samples
+     * (4 floats each: colour, opacity at 3) */
+    int *fq;
+    float *fqs;
+    int rlo, rhi, clo, chi;
+    int band, band_count;       /* the rows this copy works on */
     vpEyeTarget t[2];
 };
 vpResult vp_composite_stereo(vpContext *vpc, vpKArgs *ka);
