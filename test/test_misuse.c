@@ -14,9 +14,8 @@
  * inaccessible page, so a read or write past a table's end faults even
  * without a sanitizer.
  *
- * Functions other people are still writing may answer
- * VPERROR_NOT_IMPLEMENTED (1014); for them (the EXPECT_NI cases) either
- * that code or the documented one is accepted.
+ * Every case expects the one documented code: VPERROR_NOT_IMPLEMENTED
+ * (1014) is never accepted, as the library implements every call.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -262,7 +261,6 @@ static int teardown(void **state)
 #define REC     1u      /* the code must be recorded in the context */
 #define NOREC   2u      /* the code must not be recorded */
 #define NOCTX   4u      /* no context involved */
-#define NI      8u      /* VPERROR_NOT_IMPLEMENTED is accepted too */
 #define ANYERR  16u     /* any VolPack error code (1000..1014) will do */
 #define NOUSE   32u     /* the context is in a test state: no render check */
 
@@ -309,10 +307,9 @@ static void expect_(scene *s, const char *what, vpResult got, vpResult want,
     if (flags & ANYERR)
         ok = is_error(got);
     else
-        ok = got == want || ((flags & NI) && got == VPERROR_NOT_IMPLEMENTED);
+        ok = got == want;
     if (!ok) {
-        print_error("%s: returned %u, expected %u%s\n", what, got, want,
-                    (flags & NI) ? " (or 1014)" : "");
+        print_error("%s: returned %u, expected %u\n", what, got, want);
         s->failures++;
     }
     if (s->vpc != NULL && !(flags & NOCTX)) {
@@ -335,11 +332,8 @@ static void expect_(scene *s, const char *what, vpResult got, vpResult want,
 }
 
 #define EXPECT(call, want)       expect_(s, #call, (call), (want), REC)
-#define EXPECT_NI(call, want)    expect_(s, #call, (call), (want), REC | NI)
 #define EXPECT_NOREC(call, want) expect_(s, #call, (call), (want), NOREC)
 #define EXPECT_NOCTX(call, want) expect_(s, #call, (call), (want), NOCTX)
-#define EXPECT_NOCTX_NI(call, want) \
-    expect_(s, #call, (call), (want), NOCTX | NI)
 #define EXPECT_ANY(call)         expect_(s, #call, (call), 0, REC | ANYERR)
 #define EXPECT_ANY_NOCTX(call)   expect_(s, #call, (call), 0, NOCTX | ANYERR)
 #define EXPECT_OK(call)          expect_(s, #call, (call), VP_OK, REC)
@@ -372,7 +366,6 @@ static void test_null_context(void **state)
     vpIdentity4(m);
     s->vpc = NULL;      /* expect_ must not touch a context */
 #define N(call) expect_(s, #call, (call), VPERROR_BAD_VALUE, NOCTX)
-#define N_NI(call) expect_(s, #call, (call), VPERROR_BAD_VALUE, NOCTX | NI)
     N(vpSetVolumeSize(NULL, 4, 4, 4));
     N(vpSetVoxelSize(NULL, 4, 3, 2, 2));
     N(vpSetVoxelField(NULL, 0, 2, 0, 10));
@@ -382,12 +375,12 @@ static void test_null_context(void **state)
     N(vpClassifyVolume(NULL));
     N(vpClassifyScanline(NULL, b));
     N(vpDestroyClassifiedVolume(NULL));
-    N_NI(vpMinMaxOctreeThreshold(NULL, 0, 1));
-    N_NI(vpCreateMinMaxOctree(NULL, 0, 4));
-    N_NI(vpDestroyMinMaxOctree(NULL));
-    N_NI(vpOctreeMask(NULL, b, 16, 1));
+    N(vpMinMaxOctreeThreshold(NULL, 0, 1));
+    N(vpCreateMinMaxOctree(NULL, 0, 4));
+    N(vpDestroyMinMaxOctree(NULL));
+    N(vpOctreeMask(NULL, b, 16, 1));
     N(vpSetLookupShader(NULL, 1, 1, 0, f, 16, 0, NULL, 0));
-    N_NI(vpSetShadowLookupShader(NULL, 1, 1, 0, f, 16, 0, NULL, 0, f, 16));
+    N(vpSetShadowLookupShader(NULL, 1, 1, 0, f, 16, 0, NULL, 0, f, 16));
     N(vpSetMaterial(NULL, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES, 1, 1, 1));
     N(vpGetMaterial(NULL, VP_MATERIAL0, VP_AMBIENT, VP_EXTERIOR, &d, &d, &d));
     N(vpSetLight(NULL, VP_LIGHT0, VP_COLOR, 1, 1, 1));
@@ -408,7 +401,7 @@ static void test_null_context(void **state)
     N(vpWindowPHIGS(NULL, v3, v3, up, prp, -1, 1, -1, 1, 1, -1,
                     VP_PARALLEL));
     N(vpSetImage(NULL, b, 4, 4, 4, VP_LUMINANCE));
-    N_NI(vpGetImage(NULL, b, 4, 4, 4, VP_LUMINANCE, VP_IMAGE_BUFFER));
+    N(vpGetImage(NULL, b, 4, 4, 4, VP_LUMINANCE, VP_IMAGE_BUFFER));
     N(vpEnable(NULL, VP_LIGHT0, 1));
     N(vpSeti(NULL, VP_CONCAT_MODE, VP_CONCAT_LEFT));
     N(vpSetd(NULL, VP_MAX_RAY_OPACITY, 0.5));
@@ -420,30 +413,29 @@ static void test_null_context(void **state)
     N(vpGetTimer(NULL, VPTIMER_RENDER, &i));
     N(vpClearTimer(NULL, VPTIMER_RENDER));
     N(vpRenderClassifiedVolume(NULL));
-    N_NI(vpRenderRawVolume(NULL));
-    N_NI(vpBruteForceRender(NULL));
+    N(vpRenderRawVolume(NULL));
+    N(vpBruteForceRender(NULL));
     N(vpRenderStereo(NULL, b, b + 8));
     N(vpLoadRawVolume(NULL, 0));
     N(vpStoreRawVolume(NULL, 1));
     N(vpLoadClassifiedVolume(NULL, 0));
     N(vpStoreClassifiedVolume(NULL, 1));
-    N_NI(vpLoadMinMaxOctree(NULL, 0));
-    N_NI(vpStoreMinMaxOctree(NULL, 1));
+    N(vpLoadMinMaxOctree(NULL, 0));
+    N(vpStoreMinMaxOctree(NULL, 1));
     N(vpLoadContext(NULL, 0));
     N(vpStoreContext(NULL, 1));
-    N_NI(vpExtract(NULL, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 0, b, 1, 1, 1, 1));
-    N_NI(vpTranspose(NULL, VP_X_AXIS));
-    N_NI(vpSetFilter(NULL, 2, 2, f));
+    N(vpExtract(NULL, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 0, b, 1, 1, 1, 1));
+    N(vpTranspose(NULL, VP_X_AXIS));
+    N(vpSetFilter(NULL, 2, 2, f));
     {
         int dims[2] = { 4, 4 }, strides[2] = { 1, 4 };
-        N_NI(vpResample(NULL, 2, dims, dims, strides, strides, VP_UCHAR, b,
+        N(vpResample(NULL, 2, dims, dims, strides, strides, VP_UCHAR, b,
                         b));
     }
     N(vpGetError(NULL));
     N(vpSetDebug(NULL, VPDEBUG_VIEW, 1));
     N(vpTracePixel(NULL, 1, 1));
 #undef N
-#undef N_NI
     s->vpc = keep;
     /* the void helpers accept NULL */
     vpIdentity3(NULL);
@@ -515,15 +507,15 @@ static void test_null_buffers(void **state)
     EXPECT(vpRenderStereo(vpc, NULL, s->right), VPERROR_BAD_IMAGE);
     EXPECT(vpRenderStereo(vpc, s->left, NULL), VPERROR_BAD_IMAGE);
     EXPECT(vpRenderStereo(vpc, s->left, s->left), VPERROR_BAD_IMAGE);
-    EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, NULL, 8, 1,
+    EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, NULL, 8, 1,
                         2, 4), VPERROR_BAD_SIZE);
-    EXPECT_NI(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 1, 1, 1, 1, NULL,
+    EXPECT(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 1, 1, 1, 1, NULL,
                         8, 1, 2, 4), VPERROR_BAD_SIZE);
-    EXPECT_NI(vpOctreeMask(vpc, NULL, NV, 2), VPERROR_BAD_SIZE);
+    EXPECT(vpOctreeMask(vpc, NULL, NV, 2), VPERROR_BAD_SIZE);
     /* undocumented NULLs: any error, no crash */
     /* a NULL filter table removes the filter: vpResample then has none */
     EXPECT_OK(vpSetFilter(vpc, 2, 2, NULL));
-    EXPECT_NI(vpResample(vpc, 2, dims, dims, strides, strides, VP_UCHAR, b,
+    EXPECT(vpResample(vpc, 2, dims, dims, strides, strides, VP_UCHAR, b,
                          b), VPERROR_BAD_SIZE);
     EXPECT_ANY(vpResample(vpc, 2, NULL, dims, strides, strides, VP_UCHAR, b,
                           b));
@@ -663,36 +655,36 @@ static void test_sizes(void **state)
     EXPECT(vpSetLookupShader(vpc, 1, INT_MAX, 0, s->shade, NSHADE * 4, 0,
                              NULL, 0), VPERROR_LIMIT_EXCEEDED);
     EXPECT(vpMinMaxOctreeThreshold(vpc, 0, -1), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpCreateMinMaxOctree(vpc, 0, 0), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpCreateMinMaxOctree(vpc, 0, 3), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpCreateMinMaxOctree(vpc, 0, -4), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpCreateMinMaxOctree(vpc, 0, 1024), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpCreateMinMaxOctree(vpc, 0, INT_MIN), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpOctreeMask(vpc, b, NV, 1), VPERROR_BAD_SIZE);
+    EXPECT(vpCreateMinMaxOctree(vpc, 0, 0), VPERROR_BAD_VALUE);
+    EXPECT(vpCreateMinMaxOctree(vpc, 0, 3), VPERROR_BAD_VALUE);
+    EXPECT(vpCreateMinMaxOctree(vpc, 0, -4), VPERROR_BAD_VALUE);
+    EXPECT(vpCreateMinMaxOctree(vpc, 0, 1024), VPERROR_BAD_VALUE);
+    EXPECT(vpCreateMinMaxOctree(vpc, 0, INT_MIN), VPERROR_BAD_VALUE);
+    EXPECT(vpOctreeMask(vpc, b, NV, 1), VPERROR_BAD_SIZE);
     {
         /* box sizes and strides */
         unsigned char *dst = guarded_alloc(8);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 7,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 7,
                             1, 2, 4), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, -8,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, -8,
                             1, 2, 4), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst,
                             INT_MAX, 1, 2, 4), VPERROR_BAD_SIZE);
         /* the right size, but strides that leave the buffer: must not
          * write past dst[7] (the next page faults) */
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
                             1, 2, 1 << 20), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
                             1, INT_MAX, 4), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
                             -1, 2, 4), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 1, 1, 1, 1,
+        EXPECT(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 1, 1, 1, 1,
                             dst, 8, INT_MIN, 2, 4), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpExtract(vpc, VP_CLZ_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
+        EXPECT(vpExtract(vpc, VP_CLZ_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
                             1, 2, 5), VPERROR_BAD_SIZE);
         /* overlapping strides inside the buffer are the caller's
          * business: accepted */
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 1, 1, 1, 1, dst, 8,
                             0, 0, 0), VP_OK);
         guarded_free(dst, 8);
     }
@@ -700,21 +692,21 @@ static void test_sizes(void **state)
         /* int products: 8*(2^29+1) wraps to 8 in 32 bits */
         float *w = guarded_alloc(8);
         int taps = (1 << 29) + 1;
-        EXPECT_NOCTX_NI(vpBoxFilter(taps, 2, w, 8), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpLinearFilter(taps, 2, w, 8), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBicubicFilter(0.3, 0.3, taps, 2, w, 8),
+        EXPECT_NOCTX(vpBoxFilter(taps, 2, w, 8), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpLinearFilter(taps, 2, w, 8), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpBicubicFilter(0.3, 0.3, taps, 2, w, 8),
                         VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpGaussianFilter(0.4, taps, 2, w, 8),
+        EXPECT_NOCTX(vpGaussianFilter(0.4, taps, 2, w, 8),
                         VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(2, 1 << 30, w, 0), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(INT_MAX, INT_MAX, w, 4),
+        EXPECT_NOCTX(vpBoxFilter(2, 1 << 30, w, 0), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpBoxFilter(INT_MAX, INT_MAX, w, 4),
                         VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(-2, 2, w, -16), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(2, 2, w, 15), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(1, 3, w, 12), VPERROR_BAD_VALUE);
+        EXPECT_NOCTX(vpBoxFilter(-2, 2, w, -16), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpBoxFilter(2, 2, w, 15), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpBoxFilter(1, 3, w, 12), VPERROR_BAD_VALUE);
         /* one phase is accepted: the downsampling path of vpResample2D
          * asks for it at extreme ratios (VolPack's generators refused it) */
-        EXPECT_NOCTX_NI(vpBoxFilter(2, 1, w, 8), VP_OK);
+        EXPECT_NOCTX(vpBoxFilter(2, 1, w, 8), VP_OK);
         EXPECT_ANY_NOCTX(vpBoxFilter(0, 2, w, 0));
         EXPECT_ANY_NOCTX(vpBoxFilter(2, 0, w, 0));
         EXPECT(vpSetFilter(vpc, 0, 2, w), VPERROR_BAD_VALUE);
@@ -766,14 +758,13 @@ static void test_size_overflow(void **state)
                                     5 * 1024 * 1024), VP_OK);
     assert_int_equal(vpSetClassifierTable(vpc, 0, 1, s->dramp, 1024), VP_OK);
 #define O(call, want) expect_(s, #call, (call), (want), REC | NOUSE)
-#define O_NI(call, want) expect_(s, #call, (call), (want), REC | NOUSE | NI)
     O(vpClassifyVolume(vpc), VPERROR_BAD_VOLUME);
     O(vpVolumeNormals(vpc, small, 1 << 30, 1, VP_SKIP_FIELD, 0),
       VPERROR_BAD_VOLUME);
     O(vpStoreRawVolume(vpc, -1), VPERROR_BAD_VOLUME);
-    O_NI(vpCreateMinMaxOctree(vpc, 0, 4), VPERROR_BAD_VOLUME);
-    O_NI(vpTranspose(vpc, VP_X_AXIS), VPERROR_BAD_VOLUME);
-    O_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 1, dst, 1, 1, 1, 1),
+    O(vpCreateMinMaxOctree(vpc, 0, 4), VPERROR_BAD_VOLUME);
+    O(vpTranspose(vpc, VP_X_AXIS), VPERROR_BAD_VOLUME);
+    O(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 1, dst, 1, 1, 1, 1),
          VPERROR_BAD_VOLUME);
     /* 4 * 1024^3 = 2^32: 0 in 32-bit arithmetic */
     assert_int_equal(vpSetVoxelSize(vpc, 4, 2, 2, 1), VP_OK);
@@ -798,7 +789,6 @@ static void test_size_overflow(void **state)
                      VP_OK);
     O(vpShadeTable(vpc), VPERROR_BAD_SHADER);
 #undef O
-#undef O_NI
     (void)vpGetError(vpc);
     s->vpc = keep;
     vpDestroyContext(vpc);
@@ -824,7 +814,6 @@ static void test_raw_strides(void **state)
     assert_int_equal(vpSetVolumeSize(vpc, 2, 2, 2), VP_OK);
     assert_int_equal(vpSetVoxelSize(vpc, 4, 2, 2, 1), VP_OK);
 #define O(call, want) expect_(s, #call, (call), (want), REC | NOUSE)
-#define O_NI(call, want) expect_(s, #call, (call), (want), REC | NOUSE | NI)
     /* strides that leave the raw array (its size is right): BAD_VOLUME,
      * never a read or write outside it */
     assert_int_equal(vpSetVoxelField(vpc, 0, 2, 0, VP_NORM_MAX), VP_OK);
@@ -836,15 +825,14 @@ static void test_raw_strides(void **state)
     O(vpVolumeNormals(vpc, small, 8, 1, VP_SKIP_FIELD, 0),
       VPERROR_BAD_VOLUME);
     O(vpStoreRawVolume(vpc, -1), VPERROR_BAD_VOLUME);
-    O_NI(vpCreateMinMaxOctree(vpc, 0, 2), VPERROR_BAD_VOLUME);
+    O(vpCreateMinMaxOctree(vpc, 0, 2), VPERROR_BAD_VOLUME);
     assert_int_equal(vpSetRawVoxels(vpc, small + 32, 32, -4, 8, 16), VP_OK);
     O(vpClassifyVolume(vpc), VPERROR_BAD_VOLUME);
-    O_NI(vpTranspose(vpc, VP_Y_AXIS), VPERROR_BAD_VOLUME);
+    O(vpTranspose(vpc, VP_Y_AXIS), VPERROR_BAD_VOLUME);
     /* in-bounds strides of a transposed layout are fine */
     assert_int_equal(vpSetRawVoxels(vpc, small + 32, 32, 16, 8, 4), VP_OK);
     O(vpClassifyVolume(vpc), VP_OK);
 #undef O
-#undef O_NI
     (void)vpGetError(vpc);
     s->vpc = keep;
     vpDestroyContext(vpc);
@@ -1022,7 +1010,7 @@ static void test_fields_options(void **state)
            VPERROR_BAD_OPTION);
     EXPECT(vpSetImage(vpc, s->img, IW, IH, IW, VP_ABGR + 1),
            VPERROR_BAD_OPTION);
-    EXPECT_NI(vpGetImage(vpc, b, 1, 1, 1, VP_LUMINANCE, VP_IMAGE_BUFFER),
+    EXPECT(vpGetImage(vpc, b, 1, 1, 1, VP_LUMINANCE, VP_IMAGE_BUFFER),
               VPERROR_BAD_SIZE);
     {
         int w = 0, h = 0;
@@ -1030,22 +1018,22 @@ static void test_fields_options(void **state)
         assert_int_equal(vpGeti(vpc, VP_INTERMEDIATE_WIDTH, &w), VP_OK);
         assert_int_equal(vpGeti(vpc, VP_INTERMEDIATE_HEIGHT, &h), VP_OK);
         ib = guarded_alloc((size_t)w * h * 4);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w * 4, VP_RGBA, VP_IMAGE_BUFFER),
+        EXPECT(vpGetImage(vpc, ib, w, h, w * 4, VP_RGBA, VP_IMAGE_BUFFER),
                   VPERROR_BAD_OPTION);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w, VP_LUMINANCE, 4002),
+        EXPECT(vpGetImage(vpc, ib, w, h, w, VP_LUMINANCE, 4002),
                   VPERROR_BAD_OPTION);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w - 1, VP_LUMINANCE,
+        EXPECT(vpGetImage(vpc, ib, w, h, w - 1, VP_LUMINANCE,
                              VP_IMAGE_BUFFER), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpGetImage(vpc, ib, w + 1, h, w + 1, VP_LUMINANCE,
+        EXPECT(vpGetImage(vpc, ib, w + 1, h, w + 1, VP_LUMINANCE,
                              VP_IMAGE_BUFFER), VPERROR_BAD_SIZE);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w, 0, VP_IMAGE_BUFFER),
+        EXPECT(vpGetImage(vpc, ib, w, h, w, 0, VP_IMAGE_BUFFER),
                   VPERROR_BAD_OPTION);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w, VP_LUMINANCE,
+        EXPECT(vpGetImage(vpc, ib, w, h, w, VP_LUMINANCE,
                              VP_SHADOW_BUFFER), VPERROR_BAD_OPTION);
-        EXPECT_NI(vpGetImage(vpc, ib, w, h, w, VP_ALPHA, VP_SHADOW_BUFFER),
+        EXPECT(vpGetImage(vpc, ib, w, h, w, VP_ALPHA, VP_SHADOW_BUFFER),
                   VPERROR_BAD_SIZE);
         /* and the right call does not write past w*h bytes */
-        EXPECT_NI(vpGetImage(vpc, ib + (size_t)w * h * 3, w, h, w,
+        EXPECT(vpGetImage(vpc, ib + (size_t)w * h * 3, w, h, w,
                              VP_LUMINANCE, VP_IMAGE_BUFFER), VP_OK);
         guarded_free(ib, (size_t)w * h * 4);
     }
@@ -1107,31 +1095,31 @@ static void test_fields_options(void **state)
            VPERROR_BAD_VALUE);
     EXPECT(vpSetDepthCueing(vpc, 0.0, 1.0), VPERROR_BAD_VALUE);
     EXPECT(vpSetDepthCueing(vpc, -1.0, 1.0), VPERROR_BAD_VALUE);
-    EXPECT_NI(vpTranspose(vpc, 3), VPERROR_BAD_OPTION);
-    EXPECT_NI(vpTranspose(vpc, VP_NO_AXIS), VPERROR_BAD_OPTION);
+    EXPECT(vpTranspose(vpc, 3), VPERROR_BAD_OPTION);
+    EXPECT(vpTranspose(vpc, VP_NO_AXIS), VPERROR_BAD_OPTION);
     {
         unsigned char *dst = guarded_alloc(64);
-        EXPECT_NI(vpExtract(vpc, 0, 0, 0, 0, 0, 0, 0, 1, dst, 1, 1, 1, 1),
+        EXPECT(vpExtract(vpc, 0, 0, 0, 0, 0, 0, 0, 1, dst, 1, 1, 1, 1),
                   VPERROR_BAD_OPTION);
-        EXPECT_NI(vpExtract(vpc, VP_CLZ_VOLUME + 1, 0, 0, 0, 0, 0, 0, 1, dst,
+        EXPECT(vpExtract(vpc, VP_CLZ_VOLUME + 1, 0, 0, 0, 0, 0, 0, 1, dst,
                             1, 1, 1, 1), VPERROR_BAD_OPTION);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, -1, 0, 0, 0, 0, 0, 1, dst, 1,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, -1, 0, 0, 0, 0, 0, 1, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, XL, 0, 0, 1, dst, 1,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, XL, 0, 0, 1, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 1, 0, 0, 0, 0, 0, 1, dst, 1,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 1, 0, 0, 0, 0, 0, 1, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, ZL, 0, 0, ZL, 1, dst,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, ZL, 0, 0, ZL, 1, dst,
                             1, 1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, INT_MAX, INT_MAX,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, INT_MAX, INT_MAX,
                             INT_MAX, 1, dst, 1, 1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 3, dst, 1,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, 3, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, -5, dst, 1,
+        EXPECT(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, 0, 0, 0, -5, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);
-        EXPECT_NI(vpExtract(vpc, VP_CLZ_VOLUME, 0, 0, 0, 0, 0, 0, 2, dst, 1,
+        EXPECT(vpExtract(vpc, VP_CLZ_VOLUME, 0, 0, 0, 0, 0, 0, 2, dst, 1,
                             1, 1, 1), VPERROR_BAD_VALUE);   /* not shaded */
-        EXPECT_NI(vpExtract(vpc, VP_CLX_VOLUME, 0, 0, 0, 0, 0, 0,
+        EXPECT(vpExtract(vpc, VP_CLX_VOLUME, 0, 0, 0, 0, 0, 0,
                             VP_COLOR_FIELD, dst, 1, 1, 1, 1),
                   VPERROR_BAD_VALUE);
         guarded_free(dst, 64);
@@ -1141,22 +1129,22 @@ static void test_fields_options(void **state)
         float w[4] = { 0.25f, 0.25f, 0.25f, 0.25f };
         unsigned char out[16];
         /* no filter yet */
-        EXPECT_NI(vpResample(vpc, 2, dims, dims, strides, strides, VP_UCHAR,
+        EXPECT(vpResample(vpc, 2, dims, dims, strides, strides, VP_UCHAR,
                              b, out), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpResample2D(b, 4, 4, out, 4, 4, VP_UCHAR, 0),
+        EXPECT_NOCTX(vpResample2D(b, 4, 4, out, 4, 4, VP_UCHAR, 0),
                         VPERROR_BAD_OPTION);
-        EXPECT_NOCTX_NI(vpResample2D(b, 4, 4, out, 4, 4, VP_UCHAR,
+        EXPECT_NOCTX(vpResample2D(b, 4, 4, out, 4, 4, VP_UCHAR,
                                      VP_MITCHELL_FILTER + 1),
                         VPERROR_BAD_OPTION);
-        EXPECT_NOCTX_NI(vpResample2D(b, 4, 4, out, 4, 4, 0, VP_BOX_FILTER),
+        EXPECT_NOCTX(vpResample2D(b, 4, 4, out, 4, 4, 0, VP_BOX_FILTER),
                         VPERROR_BAD_VALUE);
-        EXPECT_NOCTX_NI(vpResample3D(b, 2, 2, 2, out, 2, 2, 2, VP_FLOAT + 1,
+        EXPECT_NOCTX(vpResample3D(b, 2, 2, 2, out, 2, 2, 2, VP_FLOAT + 1,
                                      VP_BOX_FILTER), VPERROR_BAD_VALUE);
-        EXPECT_NOCTX_NI(vpResample3D(b, 2, 2, 2, out, 2, 2, 2, VP_UCHAR,
+        EXPECT_NOCTX(vpResample3D(b, 2, 2, 2, out, 2, 2, 2, VP_UCHAR,
                                      -1), VPERROR_BAD_OPTION);
         /* with a filter: the element type and dimensions */
-        EXPECT_NI(vpSetFilter(vpc, 2, 2, w), VP_OK);
-        EXPECT_NI(vpResample(vpc, 2, dims, dims, strides, strides, 0, b, out),
+        EXPECT(vpSetFilter(vpc, 2, 2, w), VP_OK);
+        EXPECT(vpResample(vpc, 2, dims, dims, strides, strides, 0, b, out),
                   VPERROR_BAD_VALUE);
         EXPECT_ANY(vpResample(vpc, 0, dims, dims, strides, strides, VP_UCHAR,
                               b, out));
@@ -1297,15 +1285,13 @@ static void test_table_sizes(void **state)
         guarded_free(two, NSHADE * 8);
         guarded_free(wt, 256 * 8);
     }
-    /* shadows on: a missing shadow table (shadows are then refused, or
-     * the shadow code is not there yet) */
+    /* shadows on: a missing shadow table (shadows are then refused) */
     EXPECT_OK(vpEnable(vpc, VP_SHADOW, 1));
     USE(vpShadeTable(vpc), VPERROR_BAD_SIZE);
     {
         vpResult r = vpRenderClassifiedVolume(vpc);
         s->cases++;
-        if (r != VPERROR_BAD_SIZE && r != VPERROR_NOT_IMPLEMENTED &&
-            r != VP_OK) {
+        if (r != VPERROR_BAD_SIZE && r != VP_OK) {
             print_error("render with shadows and no shadow table: %u\n", r);
             s->failures++;
         }
@@ -1320,11 +1306,11 @@ static void test_table_sizes(void **state)
     /* filter tables */
     {
         float *w = guarded_alloc(16);
-        EXPECT_NOCTX_NI(vpLinearFilter(2, 2, w, 20), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpGaussianFilter(0.4, 2, 2, w, 12), VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBicubicFilter(0.3, 0.3, 2, 2, w, 0),
+        EXPECT_NOCTX(vpLinearFilter(2, 2, w, 20), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpGaussianFilter(0.4, 2, 2, w, 12), VPERROR_BAD_SIZE);
+        EXPECT_NOCTX(vpBicubicFilter(0.3, 0.3, 2, 2, w, 0),
                         VPERROR_BAD_SIZE);
-        EXPECT_NOCTX_NI(vpBoxFilter(2, 2, w, 16), VP_OK);
+        EXPECT_NOCTX(vpBoxFilter(2, 2, w, 16), VP_OK);
         guarded_free(w, 16);
     }
 #undef USE
@@ -1472,9 +1458,9 @@ static void test_nonfinite(void **state)
                     vpRenderStereo(vpc, s->left, s->right), VP_OK,
                     REC | NOUSE);
             expect_(s, "raw render with odd classifier values",
-                    vpRenderRawVolume(vpc), VP_OK, REC | NOUSE | NI);
+                    vpRenderRawVolume(vpc), VP_OK, REC | NOUSE);
             expect_(s, "brute render with odd classifier values",
-                    vpBruteForceRender(vpc), VP_OK, REC | NOUSE | NI);
+                    vpBruteForceRender(vpc), VP_OK, REC | NOUSE);
             memcpy(s->dramp, saved_d, sizeof(saved_d));
             assert_int_equal(vpClassifyVolume(vpc), VP_OK);
             for (i = 0; i < NSHADE; i += 5)
@@ -1485,7 +1471,7 @@ static void test_nonfinite(void **state)
                     vpRenderStereo(vpc, s->left, s->right), VP_OK,
                     REC | NOUSE);
             expect_(s, "raw render with odd shade values",
-                    vpRenderRawVolume(vpc), VP_OK, REC | NOUSE | NI);
+                    vpRenderRawVolume(vpc), VP_OK, REC | NOUSE);
             memcpy(s->shade, saved_s, sizeof(saved_s));
             check_usable(s, "odd table values");
         }
@@ -1605,10 +1591,10 @@ static void test_singular(void **state)
                         VPERROR_SINGULAR, REC | NOUSE);
                 expect_(s, "raw render with a singular matrix",
                         vpRenderRawVolume(vpc), VPERROR_SINGULAR,
-                        REC | NOUSE | NI);
+                        REC | NOUSE);
                 expect_(s, "brute render with a singular matrix",
                         vpBruteForceRender(vpc), VPERROR_SINGULAR,
-                        REC | NOUSE | NI);
+                        REC | NOUSE);
                 expect_(s, "VP_VIEW_AXIS with a singular matrix",
                         vpGeti(vpc, VP_VIEW_AXIS, &w), VPERROR_SINGULAR,
                         REC | NOUSE);
@@ -1636,7 +1622,7 @@ static void test_singular(void **state)
                 vpRenderStereo(vpc, s->left, s->right), VPERROR_BAD_OPTION,
                 REC | NOUSE);
         expect_(s, "raw render with a perspective matrix",
-                vpRenderRawVolume(vpc), VPERROR_BAD_OPTION, REC | NOUSE | NI);
+                vpRenderRawVolume(vpc), VPERROR_BAD_OPTION, REC | NOUSE);
         EXPECT_OK(vpSetMatrix(vpc, saved[i]));
         /* huge but finite entries whose products overflow to infinity */
         vpIdentity4(m);
@@ -1711,7 +1697,6 @@ static void test_wrong_order(void **state)
     int j;
 
 #define W(call, want) expect_(s, #call, (call), (want), REC | NOUSE)
-#define W_NI(call, want) expect_(s, #call, (call), (want), REC | NOUSE | NI)
     /* 1: everything before anything */
     vpc = vpCreateContext();
     assert_non_null(vpc);
@@ -1729,13 +1714,13 @@ static void test_wrong_order(void **state)
       VPERROR_BAD_VALUE);           /* no fields yet */
     W(vpStoreRawVolume(vpc, -1), VPERROR_BAD_VOXEL);
     W(vpStoreClassifiedVolume(vpc, -1), VPERROR_BAD_VOXEL);
-    W_NI(vpStoreMinMaxOctree(vpc, -1), VPERROR_BAD_SIZE);
-    W_NI(vpCreateMinMaxOctree(vpc, 0, 4), VPERROR_BAD_VOXEL);
-    W_NI(vpRenderRawVolume(vpc), VPERROR_BAD_VOXEL);
-    W_NI(vpBruteForceRender(vpc), VPERROR_BAD_VOXEL);
-    W_NI(vpTranspose(vpc, VP_Z_AXIS), VPERROR_BAD_VOXEL);
+    W(vpStoreMinMaxOctree(vpc, -1), VPERROR_BAD_SIZE);
+    W(vpCreateMinMaxOctree(vpc, 0, 4), VPERROR_BAD_VOXEL);
+    W(vpRenderRawVolume(vpc), VPERROR_BAD_VOXEL);
+    W(vpBruteForceRender(vpc), VPERROR_BAD_VOXEL);
+    W(vpTranspose(vpc, VP_Z_AXIS), VPERROR_BAD_VOXEL);
     W(vpMinMaxOctreeThreshold(vpc, 0, 4), VPERROR_BAD_VALUE);
-    W_NI(vpOctreeMask(vpc, (unsigned char *)line, NV, 2), VPERROR_BAD_SIZE);
+    W(vpOctreeMask(vpc, (unsigned char *)line, NV, 2), VPERROR_BAD_SIZE);
     /* VP_VIEW_AXIS needs an image size to factor the view */
     {
         int a;
@@ -1747,7 +1732,7 @@ static void test_wrong_order(void **state)
     }
     {
         unsigned char *dst = guarded_alloc(8);
-        W_NI(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 0, 0, 0, 0, dst, 2,
+        W(vpExtract(vpc, VP_CLASSIFIED_VOLUME, 0, 0, 0, 0, 0, 0, 0, dst, 2,
                        1, 1, 1), VPERROR_BAD_VOXEL);
         guarded_free(dst, 8);
     }
@@ -1761,7 +1746,7 @@ static void test_wrong_order(void **state)
     W(vpStoreClassifiedVolume(vpc, -1), VPERROR_BAD_VOLUME);
     assert_int_equal(step_voxels(vpc, s), VP_OK);
     W(vpClassifyVolume(vpc), VPERROR_BAD_CLASSIFIER);  /* no tables */
-    W_NI(vpRenderRawVolume(vpc), VPERROR_BAD_CLASSIFIER);
+    W(vpRenderRawVolume(vpc), VPERROR_BAD_CLASSIFIER);
     assert_int_equal(step_tables(vpc, s), VP_OK);
     assert_int_equal(step_shader(vpc, s), VP_OK);
     assert_int_equal(step_image(vpc, s), VP_OK);
@@ -1776,7 +1761,7 @@ static void test_wrong_order(void **state)
     W(vpStoreClassifiedVolume(vpc, -1), VPERROR_BAD_VOLUME);
     W(vpDestroyClassifiedVolume(vpc), VP_OK);
     W(vpDestroyClassifiedVolume(vpc), VP_OK);       /* twice is fine */
-    W_NI(vpDestroyMinMaxOctree(vpc), VP_OK);
+    W(vpDestroyMinMaxOctree(vpc), VP_OK);
     /* 4: a classified volume, then the size changes under it */
     assert_int_equal(vpClassifyVolume(vpc), VP_OK);
     W(vpSetVolumeSize(vpc, XL, YL, ZL - 1), VP_OK);
@@ -1818,7 +1803,6 @@ static void test_wrong_order(void **state)
     assert_int_equal(vpGetError(vpc), VPERROR_BAD_VALUE);
     assert_int_equal(vpGetError(vpc), VP_OK);
 #undef W
-#undef W_NI
     s->vpc = keep;
     vpDestroyContext(vpc);
     finish(s, "wrong order");
@@ -1913,7 +1897,7 @@ static void test_files(void **state)
 
     memset(junk, 0xFF, sizeof(junk));
     for (kind = 0; kind < 4; kind++) {
-        unsigned flags = REC | NOUSE | (kind == 3 ? NI : 0);
+        unsigned flags = REC | NOUSE;
         char what[128];
         /* bad descriptors */
         snprintf(what, sizeof(what), "load %s from fd -1", names[kind]);
@@ -2057,16 +2041,16 @@ static void test_values_above_max(void **state)
     A(vpClassifyVolume(vpc), 0);
     A(vpRenderClassifiedVolume(vpc), 0);
     A(vpRenderStereo(vpc, img, img2), 0);
-    A(vpRenderRawVolume(vpc), NI);
-    A(vpBruteForceRender(vpc), NI);
-    A(vpCreateMinMaxOctree(vpc, 0, 2), NI);
-    A(vpRenderRawVolume(vpc), NI);
+    A(vpRenderRawVolume(vpc), 0);
+    A(vpBruteForceRender(vpc), 0);
+    A(vpCreateMinMaxOctree(vpc, 0, 2), 0);
+    A(vpRenderRawVolume(vpc), 0);
     {
         unsigned char *dst = guarded_alloc(NV);
         A(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, XL - 1, YL - 1, ZL - 1,
-                    VP_COLOR_FIELD, dst, NV, 1, XL, XL * YL), NI);
+                    VP_COLOR_FIELD, dst, NV, 1, XL, XL * YL), 0);
         A(vpExtract(vpc, VP_RAW_VOLUME, 0, 0, 0, XL - 1, YL - 1, ZL - 1,
-                    VP_OPACITY_FIELD, dst, NV, 1, XL, XL * YL), NI);
+                    VP_OPACITY_FIELD, dst, NV, 1, XL, XL * YL), 0);
         guarded_free(dst, NV);
     }
     /* two materials: a weight field whose maximum is 3 */
@@ -2086,8 +2070,8 @@ static void test_values_above_max(void **state)
         A(vpClassifyVolume(vpc), 0);
         A(vpRenderClassifiedVolume(vpc), 0);
         A(vpRenderStereo(vpc, img, img2), 0);
-        A(vpRenderRawVolume(vpc), NI);
-        A(vpBruteForceRender(vpc), NI);
+        A(vpRenderRawVolume(vpc), 0);
+        A(vpBruteForceRender(vpc), 0);
         assert_int_equal(vpSetClassifierTable(vpc, 0, 1, s->dramp, 1024),
                          VP_OK);
         assert_int_equal(vpSetVoxelField(vpc, 1, 1, 2, 255), VP_OK);

@@ -303,9 +303,9 @@ static void test_destroy_frees_all(void **state)
                      VP_OK);
     assert_int_equal(vpRenderStereo(c->vpc, c->left, c->right), VP_OK);
     r = vpCreateMinMaxOctree(c->vpc, 0, 4);
-    assert_true(r == VP_OK || r == VPERROR_NOT_IMPLEMENTED);
+    assert_int_equal(r, VP_OK);
     r = vpRenderRawVolume(c->vpc);
-    assert_true(r == VP_OK || r == VPERROR_NOT_IMPLEMENTED);
+    assert_int_equal(r, VP_OK);
     (void)vpGetError(c->vpc);
     assert_true(live_blocks > 0);
     vpDestroyContext(c->vpc);
