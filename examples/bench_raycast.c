@@ -30,7 +30,9 @@
  * makes one dump per render, named like "field66 O0.1 pair-segment";
  * needs valgrind/callgrind.h at build time)
  * Defaults: bench_raycast.csv and bench_raycast.svg in the current
- * directory; brainsmall from $VOLPACK_SHARED/data/brainsmall.den.
+ * directory; brainsmall from $VP_TEST_DATA/brainsmall.den, else
+ * test-data/brainsmall.den of the current directory (a build tree after
+ * "make check" or "make bench").
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -404,9 +406,10 @@ int main(int argc, char **argv)
     mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
     mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
 #endif
-    if (den == NULL && getenv("VOLPACK_SHARED") != NULL) {
-        snprintf(denbuf, sizeof(denbuf), "%s/data/brainsmall.den",
-                 getenv("VOLPACK_SHARED"));
+    if (den == NULL) {
+        const char *dir = getenv("VP_TEST_DATA");
+        snprintf(denbuf, sizeof(denbuf), "%s/brainsmall.den",
+                 dir != NULL && dir[0] != '\0' ? dir : "test-data");
         den = denbuf;
     }
     for (v = 0; v < 2; v++) {

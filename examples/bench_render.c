@@ -4,8 +4,8 @@
  * extensions are guarded by #ifdef VP_STEREO_ANGLE (defined only by
  * volpack-stereo's volpack.h).
  *
- * It renders brainsmall at the reference settings (shared/reference/
- * README.md, opacity O = 1.0): 4-byte voxels through vpVolumeNormals,
+ * It renders brainsmall at the reference settings (test/data/README,
+ * opacity O = 1.0): 4-byte voxels through vpVolumeNormals,
  * density ramp {0,24,255} -> {0,1,1}, gradient ramp {0,5,20,221} ->
  * {0,0,1,1}, min voxel opacity 0.05, vpClassifyVolume, 1-channel lookup
  * shader, depth cueing 1.4/1.5, MODEL = Rx(-15) Ry(yaw) (concat-left),
@@ -23,7 +23,8 @@
  * compared; -w DIR writes them as PGM files.
  *
  * Usage: bench_render [-n reps] [-csv file] [-w dir] [brainsmall.den]
- *   The volume defaults to $VOLPACK_SHARED/data/brainsmall.den.
+ *   The volume defaults to $VP_TEST_DATA/brainsmall.den, else
+ *   test-data/brainsmall.den (scene.h, ref_default_den).
  *
  * Side-by-side build (from the top of the source tree; the scene set-up
  * in scene.c uses only the VolPack 1.0 interface):
@@ -40,8 +41,9 @@
  *       examples/scene.c examples/phantom.c src/?*.c -lpthread \
  *       -o /tmp/bench_ours -lm
  *
- *   VOLPACK_SHARED=../shared /tmp/bench_vp   -csv /tmp/vp.csv
- *   VOLPACK_SHARED=../shared /tmp/bench_ours -csv /tmp/ours.csv
+ *   gzip -dc test/data/brainsmall.den.gz >/tmp/brainsmall.den
+ *   /tmp/bench_vp   -csv /tmp/vp.csv   /tmp/brainsmall.den
+ *   /tmp/bench_ours -csv /tmp/ours.csv /tmp/brainsmall.den
  *
  * `bench_render -build` prints these commands.
  */

@@ -48,8 +48,10 @@
  *
  * Usage: bench_scale [-quick] [-reps n] [-only section] [-csv file]
  *                    [-svg file] [brainsmall.den]
- *   brainsmall defaults to $VOLPACK_SHARED/data/brainsmall.den; without
- *   it the brainsmall rows are skipped.  -quick: small sizes, few
+ *   brainsmall defaults to $VP_TEST_DATA/brainsmall.den, else
+ *   test-data/brainsmall.den of the current directory (a build tree after
+ *   "make check" or "make bench"); without it the brainsmall rows are
+ *   left out.  -quick: small sizes, few
  *   repetitions (a smoke run of a few seconds).  -only 0 .. 5: that
  *   section alone.
  */
@@ -1487,11 +1489,10 @@ int main(int argc, char **argv)
     if (quick)
         base_reps = 3;
     if (den == NULL) {
-        const char *sh = getenv("VOLPACK_SHARED");
-        if (sh != NULL && sh[0] != '\0') {
-            snprintf(den_buf, sizeof den_buf, "%s/data/brainsmall.den", sh);
-            den = den_buf;
-        }
+        const char *dir = getenv("VP_TEST_DATA");
+        snprintf(den_buf, sizeof den_buf, "%s/brainsmall.den",
+                 dir != NULL && dir[0] != '\0' ? dir : "test-data");
+        den = den_buf;
     }
     if (den != NULL)
         brain = load_den(den);

@@ -1,7 +1,7 @@
 /*
  * bench_stereo.c: speed and accuracy of vpRenderStereo's modes.
  *
- * The reference pipeline of shared/reference/README.md, as bench_render.c
+ * The reference pipeline of test/data/README, as bench_render.c
  * sets it up, with VP_MAX_RAY_OPACITY 0.95, for maximum voxel opacity O in
  * {1.0, 0.2} (density ramp {0,O,O}, VP_MIN_VOXEL_OPACITY 0.05*O, volume
  * reclassified), eye angles A in {1, 2} degrees and yaws {30, 45, 60, 130,
@@ -35,7 +35,8 @@
  * (default 1); Vcpu then counts every thread's CPU time, the polling at
  * the stereo pass's barrier included, and means little.
  * Defaults: bench_stereo.csv, bench_stereo.svg (current directory) and
- * $VOLPACK_SHARED/data/brainsmall.den (else the built-in phantom).
+ * $VP_TEST_DATA/brainsmall.den, else test-data/brainsmall.den (scene.h,
+ * ref_default_den); else the built-in phantom.
  */
 #define _XOPEN_SOURCE 700          /* getrusage */
 
@@ -665,10 +666,8 @@ int main(int argc, char **argv)
     if (den == NULL)
         den = ref_default_den(den_buf, sizeof(den_buf));
     if (den == NULL || ref_load(&scene, den, 0) != 0) {
-        printf("# NOTE: cannot read %s (VOLPACK_SHARED %s): using the "
-               "built-in phantom, not brainsmall\n",
-               den != NULL ? den : "/data/brainsmall.den",
-               getenv("VOLPACK_SHARED") ? "is set" : "is not set");
+        printf("# NOTE: cannot read %s: using the built-in phantom, not "
+               "brainsmall\n", den != NULL ? den : "brainsmall.den");
         vol = "phantom";
         if (ref_load(&scene, NULL, PHANTOM_DEFAULT_SIZE) != 0) {
             fprintf(stderr, "bench_stereo: out of memory\n");

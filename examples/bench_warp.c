@@ -11,7 +11,8 @@
  * are the same.  It uses the public API only.
  *
  * Usage: bench_warp [-n reps] [brainsmall.den]
- *   The volume defaults to $VOLPACK_SHARED/data/brainsmall.den.
+ *   The volume defaults to $VP_TEST_DATA/brainsmall.den, else
+ *   test-data/brainsmall.den (scene.h, ref_default_den).
  */
 #define _POSIX_C_SOURCE 200809L
 

@@ -28,11 +28,11 @@
 
 const char *ref_default_den(char *buf, size_t size)
 {
-    const char *sh = getenv("VOLPACK_SHARED");
+    const char *dir = getenv("VP_TEST_DATA");
 
-    if (sh == NULL || sh[0] == '\0')
-        return NULL;
-    snprintf(buf, size, "%s/data/brainsmall.den", sh);
+    if (dir == NULL || dir[0] == '\0')
+        dir = "test-data";
+    snprintf(buf, size, "%s/brainsmall.den", dir);
     return buf;
 }
 
@@ -59,12 +59,13 @@ int ref_load_den(RefScene *s, const char *den, const char *prog)
 {
     char buf[4096];
     if (den == NULL && (den = ref_default_den(buf, sizeof buf)) == NULL) {
-        fprintf(stderr, "%s: give the path of brainsmall.den "
-                "or set VOLPACK_SHARED\n", prog);
+        fprintf(stderr, "%s: give the path of brainsmall.den\n", prog);
         return 2;
     }
     if (ref_load(s, den, 0) != 0) {
-        fprintf(stderr, "%s: cannot read %s\n", prog, den);
+        fprintf(stderr, "%s: cannot read %s (give the path of brainsmall.den"
+                ", or run \"make bench\", which unpacks it from "
+                "test/data into test-data/)\n", prog, den);
         return 1;
     }
     return 0;

@@ -2,7 +2,7 @@
  * scene.h: the reference scene the example programs render, set up once.
  *
  * The settings are those of the VolPack stereo references
- * (shared/reference/README.md): VolPack's example voxel {normal, density,
+ * (test/data/README): VolPack's example voxel {normal, density,
  * gradient} filled by vpVolumeNormals, opacity = density ramp {0,24,255}
  * -> {0,O,O} times gradient ramp {0,5,20,221} -> {0,0,1,1} with
  * VP_MIN_VOXEL_OPACITY 0.05*O, a one-channel lookup shader with one
@@ -52,8 +52,10 @@ typedef struct {
     const char *step;           /* the call that failed */
 } RefScene;
 
-/* $VOLPACK_SHARED/data/brainsmall.den in buf, or NULL when VOLPACK_SHARED
- * is unset or empty. */
+/* The default brainsmall.den in buf: $VP_TEST_DATA/brainsmall.den, else
+ * test-data/brainsmall.den of the working directory (a build tree after
+ * "make check", "make bench" or "make demo", which unpack it from
+ * test/data/brainsmall.den.gz).  Never NULL. */
 const char *ref_default_den(char *buf, size_t size);
 
 /* Zeroes *s, then reads den (a .den file) or, when den is NULL, builds
