@@ -1,6 +1,5 @@
 # Makefile.am for volpack-stereo: one non-recursive Makefile for the
 # library, the examples, the tests and the man pages.
-# Reasons behind the choices: ../shared/reference/build-notes.md (P1-P17).
 
 ACLOCAL_AMFLAGS = -I m4
 
@@ -115,7 +114,8 @@ examples_vpdemo_LDADD = examples/libvpexample.la examples/libvpimage.la \
 	libvolpack.la $(LIBM)
 examples_vpdemo_LDFLAGS = -no-install
 # Link with the C++ driver: libvpimage is C++ and libtool drops -lstdc++
-# from convenience libraries (P1, P2).  The file never exists.
+# from convenience libraries, so a C link of them fails on undefined C++
+# symbols.  The file never exists.
 nodist_EXTRA_examples_vpdemo_SOURCES = examples/cxxlink-dummy.cxx
 endif
 
@@ -125,24 +125,22 @@ BENCH_ARGS =
 BENCH_SCALE_ARGS =
 bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT) \
 	examples/bench_raycast$(EXEEXT) \
-	examples/bench_scale$(EXEEXT) examples/bench_warp$(EXEEXT)
-	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
+	examples/bench_scale$(EXEEXT) examples/bench_warp$(EXEEXT) \
+	test-data/brainsmall.den
+	VP_TEST_DATA='$(abs_builddir)/test-data'; export VP_TEST_DATA; \
 	./examples/bench_render$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_stereo$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_raycast$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_warp$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_scale$(EXEEXT) $(BENCH_SCALE_ARGS)
 
-# "make demo": a stereo pair of the built-in phantom (and of brainsmall if
-# the shared data is there) in the build directory, with its time and V.
+# "make demo": a stereo pair of the built-in phantom and one of brainsmall
+# (unpacked from test/data) in the build directory, with its time and V.
 if HAVE_OIIO
-demo: examples/vpdemo$(EXEEXT)
+demo: examples/vpdemo$(EXEEXT) test-data/brainsmall.den
 	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png'
-	@if test -f '$(VOLPACK_SHARED)/data/brainsmall.den'; then \
-	  echo "./examples/vpdemo -stereo -o '$(abs_builddir)/vpdemo-brain.png' '$(VOLPACK_SHARED)/data/brainsmall.den'"; \
-	  ./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo-brain.png' \
-	    '$(VOLPACK_SHARED)/data/brainsmall.den' || exit 1; \
-	fi
+	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo-brain.png' \
+	  test-data/brainsmall.den
 else
 demo:
 	@echo "The demo needs OpenImageIO: install libopenimageio-dev and re-run configure." >&2; exit 1
@@ -154,10 +152,12 @@ CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
 	vpdemo-brain_right.png vpdemo-brain_sbs.png vpdemo-brain_anaglyph.png
 
 # ---------------------------------------------------------------------------
-# Tests: CMocka, one group per binary, TAP output through test/cmocka-tap.sh
-# (P6, P7); -no-install makes real ELF binaries (valgrind works, P8).
+# Tests: CMocka, one group per binary (each group prints its own TAP plan,
+# so two in one binary break tap-driver), TAP output through
+# test/cmocka-tap.sh; -no-install makes real ELF binaries (not libtool
+# wrapper scripts), so valgrind runs the test itself.
 # The tests get these environment variables:
-#   VOLPACK_SHARED   the shared data folder (data/brainsmall.den, reference/)
+#   VP_TEST_DATA     the test data folder test-data/ (see below)
 #   VP_TEST_OUTDIR   a writable folder for output files (removed by make clean)
 #   VP_TOP_SRCDIR, VP_TOP_BUILDDIR  absolute source and build directories
 #   VP_LIBDIR        $(abs_top_builddir)/.libs (libvolpack.so / libvolpack.a)
@@ -293,6 +293,43 @@ EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
 	test/fuzz test/cmocka-filter.c
 
+# ---------------------------------------------------------------------------
+# Test data: test-data/ in the build tree, made before the tests run.
+#   test-data/brainsmall.den   unpacked from test/data/brainsmall.den.gz
+#   test-data/volpack-files/   brainsmall.rv, .oct, .cv of the original
+#   test-data/volpack-images/  rendervolume-classified.pgm and the stereo
+#                              references of the original
+# The last two are made by test/mkref, built here against the installed
+# original VolPack 1.0 (its volpack.h alone in test/orig-include, its
+# libvolpack.a by full path; configure finds them), never against
+# include/volpack.h.  test/data/README says what each file is.
+EXTRA_DIST += test/data/README test/data/brainsmall.den.gz test/mkref.c
+if ENABLE_TESTS
+check_DATA = test-data/stamp
+endif
+
+test-data/brainsmall.den: $(srcdir)/test/data/brainsmall.den.gz
+	@$(MKDIR_P) test-data
+	gzip -dc '$(srcdir)/test/data/brainsmall.den.gz' >$@.tmp
+	@mv -f $@.tmp $@
+
+test/mkref$(EXEEXT): $(srcdir)/test/mkref.c $(srcdir)/test/testutil.c \
+		$(srcdir)/test/testutil.h
+	@if test '$(VP_ORIG_OK)' != yes; then \
+	  echo "make check needs the original VolPack 1.0 (header and libvolpack.a) to make the reference data in test-data/:" >&2; \
+	  echo "  apt-get install libvolpack1-dev, then re-run configure (or set VP_ORIG_HEADER and VP_ORIG_LIB)." >&2; \
+	  exit 1; fi
+	@rm -rf test/orig-include && $(MKDIR_P) test/orig-include
+	cp '$(VP_ORIG_HEADER)' test/orig-include/volpack.h
+	$(CC) -std=gnu11 -O1 -ffp-contract=off -Itest/orig-include \
+	  -I$(srcdir)/test -o $@ $(srcdir)/test/mkref.c \
+	  $(srcdir)/test/testutil.c '$(VP_ORIG_LIB)' $(LIBM)
+
+test-data/stamp: test-data/brainsmall.den test/mkref$(EXEEXT)
+	@rm -rf test-data/volpack-files test-data/volpack-images $@
+	./test/mkref$(EXEEXT) test-data/brainsmall.den test-data
+	@touch $@
+
 TEST_EXTENSIONS = .sh
 VALGRIND =
 LOG_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
@@ -301,7 +338,7 @@ LOG_COMPILER = $(SHELL) $(top_srcdir)/test/cmocka-tap.sh $(VALGRIND)
 SH_LOG_DRIVER = $(LOG_DRIVER)
 SH_LOG_COMPILER = $(SHELL)
 AM_TESTS_ENVIRONMENT = \
-	VOLPACK_SHARED='$(VOLPACK_SHARED)'; export VOLPACK_SHARED; \
+	VP_TEST_DATA='$(abs_builddir)/test-data'; export VP_TEST_DATA; \
 	VP_TEST_OUTDIR='$(abs_builddir)/test-output'; export VP_TEST_OUTDIR; \
 	$(MKDIR_P) "$$VP_TEST_OUTDIR"; \
 	VP_TOP_SRCDIR='$(abs_top_srcdir)'; export VP_TOP_SRCDIR; \
@@ -323,7 +360,7 @@ VP_HAVE_OIIO = no
 endif
 
 # "make check-valgrind": the tests under memcheck (definite leaks only: OIIO
-# and its dependencies leave "possibly lost" blocks, P17).
+# and its dependencies leave "possibly lost" blocks at exit).
 check-valgrind:
 	$(MAKE) $(AM_MAKEFLAGS) check \
 	  VALGRIND='valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite'
@@ -368,7 +405,7 @@ check-api: $(lib_LTLIBRARIES)
 	exit $$fail
 
 clean-local:
-	-rm -rf test-output api-check.tmp
+	-rm -rf test-output api-check.tmp test-data test/orig-include test/mkref$(EXEEXT)
 
 # Files and folders other people may add; distributed when present.
 dist-hook:
@@ -386,9 +423,5 @@ dist-hook:
 	done
 
 EXTRA_DIST += README.md autogen.sh
-
-# distcheck configures the unpacked tarball elsewhere: hand it the shared
-# data folder this tree found.
-AM_DISTCHECK_CONFIGURE_FLAGS = VOLPACK_SHARED='$(VOLPACK_SHARED)'
 
 .PHONY: bench demo check-api check-valgrind

@@ -1,11 +1,10 @@
 dnl configure.ac for volpack-stereo: a drop-in replacement for VolPack 1.0
-dnl plus He-Kaufman stereo rendering.  See README.md and
-dnl ../shared/reference/build-notes.md (pitfalls P1-P17) for the reasons
-dnl behind the choices below.
+dnl plus He-Kaufman stereo rendering.  See README.md.
 AC_PREREQ([2.69])
 AC_INIT([volpack-stereo], [1.1.0], [], [volpack-stereo])
 dnl Fail at autoreconf time (not with a shell syntax error at configure
-dnl time) if autoconf-archive or pkg.m4 is missing (P12).
+dnl time) if autoconf-archive or pkg.m4 is missing: an unexpanded AX_ or
+dnl PKG_ macro would otherwise be left in configure as plain text.
 m4_pattern_forbid([^AX_])
 m4_pattern_forbid([^_?PKG_[A-Z_]+$])
 AC_CONFIG_SRCDIR([include/volpack.h])
@@ -36,7 +35,8 @@ AC_SUBST([VP_LT_VERSION], [1:1:0])
 
 dnl ------------------------------------------------------------------
 dnl OpenImageIO: only for the example programs (examples/vp_image.cpp),
-dnl never for libvolpack itself (P17).
+dnl never for libvolpack itself (the library links only libm, and OIIO's
+dnl dependencies would bring C++ and their own leaks into every user).
 AC_ARG_WITH([oiio],
   [AS_HELP_STRING([--without-oiio],
      [do not build the example programs that write images through
@@ -55,7 +55,8 @@ AM_CONDITIONAL([HAVE_OIIO], [test "x$have_oiio" = xyes])
 
 dnl ------------------------------------------------------------------
 dnl Tests: CMocka is required unless --disable-tests, so that "make check"
-dnl can never pass having run nothing (P14).
+dnl can never pass having run nothing (a missing CMocka must not quietly
+dnl leave the test binaries out).
 AC_ARG_ENABLE([tests],
   [AS_HELP_STRING([--disable-tests],
      [do not build the CMocka unit tests (default: enabled, cmocka required)])],
@@ -67,20 +68,33 @@ On Debian: apt-get install libcmocka-dev.  Or configure --disable-tests.])])])
 AM_CONDITIONAL([ENABLE_TESTS], [test "x$enable_tests" != xno])
 
 dnl ------------------------------------------------------------------
-dnl Shared test data (brainsmall.den and the VolPack reference images):
-dnl the folder "shared" beside the source tree, unless VOLPACK_SHARED says
-dnl otherwise.  Made absolute here so VPATH builds and distcheck find it.
-AC_ARG_VAR([VOLPACK_SHARED],
-  [folder with data/brainsmall.den and reference/ (default: SRCDIR/../shared)])
-AS_IF([test "x$VOLPACK_SHARED" = x],
-  [vp_abs_srcdir=`cd "$srcdir" && pwd`
-   VOLPACK_SHARED="$vp_abs_srcdir/../shared"
-   AS_IF([test -d "$VOLPACK_SHARED"],
-     [VOLPACK_SHARED=`cd "$VOLPACK_SHARED" && pwd`])])
-AC_MSG_CHECKING([for the shared test data])
-AS_IF([test -f "$VOLPACK_SHARED/data/brainsmall.den"],
-  [AC_MSG_RESULT([$VOLPACK_SHARED])],
-  [AC_MSG_RESULT([not found in $VOLPACK_SHARED (tests that need it will skip)])])
+dnl The original VolPack 1.0 (Debian package libvolpack1-dev): "make
+dnl check" builds test/mkref against its header and static library to make
+dnl the reference files and images the tests compare against.  Not needed
+dnl to build; "make check" stops with a message when it is missing.
+AC_ARG_VAR([VP_ORIG_HEADER],
+  [volpack.h of the original VolPack 1.0 (default: /usr/include/volpack.h)])
+AC_ARG_VAR([VP_ORIG_LIB],
+  [libvolpack.a of the original VolPack 1.0 (default: searched in
+   /usr/lib/MULTIARCH and /usr/lib)])
+AC_MSG_CHECKING([for the original VolPack 1.0 (for make check)])
+AS_IF([test "x$VP_ORIG_HEADER" = x],
+  [VP_ORIG_HEADER=/usr/include/volpack.h])
+AS_IF([test "x$VP_ORIG_LIB" = x],
+  [vp_multiarch=`$CC -print-multiarch 2>/dev/null`
+   for vp_lib in ${vp_multiarch:+/usr/lib/$vp_multiarch/libvolpack.a} \
+                 /usr/lib64/libvolpack.a /usr/lib/libvolpack.a; do
+     AS_IF([test -f "$vp_lib"], [VP_ORIG_LIB=$vp_lib; break])
+   done])
+vp_orig_ok=no
+AS_IF([test -f "$VP_ORIG_HEADER" && test -f "$VP_ORIG_LIB"],
+  [AS_IF([grep -q vpRenderStereo "$VP_ORIG_HEADER"],
+     [AC_MSG_RESULT([no ($VP_ORIG_HEADER is this library's header)])],
+     [vp_orig_ok=yes
+      AC_MSG_RESULT([$VP_ORIG_HEADER, $VP_ORIG_LIB])])],
+  [AC_MSG_RESULT([no (make check needs it: apt-get install libvolpack1-dev)])])
+AS_IF([test "x$vp_orig_ok" = xno], [VP_ORIG_LIB=])
+AC_SUBST([VP_ORIG_OK], [$vp_orig_ok])
 
 dnl for test/test_examples.sh: is there a shared libvolpack to link against?
 AC_SUBST([VP_ENABLE_SHARED], [$enable_shared])
@@ -92,9 +106,9 @@ AC_OUTPUT
 AC_MSG_NOTICE([
   volpack-stereo $PACKAGE_VERSION
     prefix:         $prefix
-    shared/static:  $enable_shared/$enable_static
+    shared, static: $enable_shared, $enable_static
     C compiler:     $CC $CFLAGS
     OpenImageIO:    $have_oiio (examples only)
     tests:          $enable_tests
-    shared data:    $VOLPACK_SHARED
+    VolPack 1.0:    $vp_orig_ok (for make check)
 ])

@@ -487,7 +487,7 @@ static void test_brain(void **state)
 {
     const brain_case *c = *state;
     tu_brain *b = NULL;
-    int r, v, axis, m;
+    int v, axis, m;
     float *ctab = NULL, *wtab = NULL;
     unsigned char *fast, *brute;
     const size_t n = (size_t)BNPIX * c->channels;
@@ -495,21 +495,7 @@ static void test_brain(void **state)
     int worst_view = 0;
     double worst = INFINITY;
 
-    if (tu_shared_dir() == NULL) {
-        printf("# shared folder not found (set VOLPACK_SHARED): skipping\n");
-        skip();
-    }
-    r = tu_brain_create(c->opacity, NULL, &b);
-    if (r == -1) {
-        printf("# data/brainsmall.den missing or unreadable: skipping\n");
-        skip();
-    }
-    if (r != VP_OK) {
-        print_error("building brainsmall: %s -> %s\n", b->step,
-                    tu_error_name((vpResult)r));
-        tu_brain_free(b);
-        fail();
-    }
+    TU_BRAIN_OR_FAIL(c->opacity, &b);
     fast = malloc(n);
     brute = malloc(n);
     assert_non_null(fast);

@@ -1261,8 +1261,8 @@ static uint32_t word(const unsigned char *b, size_t off)
 
 static void test_brainsmall_matches_volpack(void **state)
 {
-    char *rv_path = tu_shared_path("reference/volpack-files/brainsmall.rv");
-    char *cv_path = tu_shared_path("reference/volpack-files/brainsmall.cv");
+    char *rv_path = tu_data_path("volpack-files/brainsmall.rv");
+    char *cv_path = tu_data_path("volpack-files/brainsmall.cv");
     unsigned char *rv = NULL, *cvf = NULL;
     size_t nrv = 0, ncv = 0, off;
     vpContext *vpc;
@@ -1273,18 +1273,21 @@ static void test_brainsmall_matches_volpack(void **state)
     const int lens[3] = { 128, 128, 84 };
 
     (void)state;
-    if (rv_path != NULL)
-        rv = read_file(rv_path, &nrv);
-    if (cv_path != NULL)
-        cvf = read_file(cv_path, &ncv);
+    assert_non_null(rv_path);
+    assert_non_null(cv_path);
+    rv = read_file(rv_path, &nrv);
+    cvf = read_file(cv_path, &ncv);
+    if (rv == NULL || cvf == NULL) {
+        print_error("cannot read %s (\"make check\" makes it with "
+                    "test/mkref)\n", rv == NULL ? rv_path : cv_path);
+        fail();
+    }
     free(rv_path);
     free(cv_path);
-    if (rv == NULL || cvf == NULL || word(rv, 0) != VP_RVFILE_MAGIC ||
-        word(cvf, 0) != VP_CVFILE_MAGIC) {
-        free(rv);
-        free(cvf);
-        skip();
-    }
+    if (nrv < 64 || ncv < 64 || word(rv, 0) != VP_RVFILE_MAGIC ||
+        word(cvf, 0) != VP_CVFILE_MAGIC)
+        fail_msg("VolPack's brainsmall.rv or brainsmall.cv has no valid "
+                 "header");
     /* the raw volume as makevolume wrote it (facts §3.1) */
     vpc = vpCreateContext();
     assert_non_null(vpc);

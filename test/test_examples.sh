@@ -1,8 +1,9 @@
 #!/bin/sh
 # test_examples.sh: VolPack's own example programs, built UNCHANGED from the
 # installed libvolpack1-dev package against OUR header and OUR library,
-# run on brainsmall, with their outputs compared to the real VolPack's.
-# Emits TAP (one line per step).
+# run on brainsmall, with their outputs compared to the real VolPack's
+# (the files and the image test/mkref made with the original library in
+# the test data folder).  Emits TAP (one line per step).
 #
 # Environment (any of the spellings is accepted):
 #   TOP_SRCDIR | abs_top_srcdir | VP_TOP_SRCDIR
@@ -13,18 +14,17 @@
 #   VP_LIBVOLPACK    explicit path of our libvolpack.so or libvolpack.a
 #   VP_LIBDIR        folder holding our libvolpack.so / .a (searched first)
 #   VP_VALGRIND      if set, the example programs run under this command
-#   VOLPACK_SHARED   shared folder; default TOP_SRCDIR/../shared
+#   VP_TEST_DATA     the test data folder "make check" makes (brainsmall.den,
+#                    volpack-files/, volpack-images/); default
+#                    TOP_BUILDDIR/test-data
 #   VP_EXAMPLES_DIR  example sources; default
 #                    /usr/share/doc/libvolpack1-dev/examples
 #   VP_TEST_KEEP     if set (not 0), the work directory is kept
 #   CC               compiler (default gcc)
 #
-# Steps that fail only because our library reports "not implemented yet"
-# (the example prints "VolPack error: <string>" with the string of
-# VPERROR_NOT_IMPLEMENTED, or of VPERROR_BAD_OPTION, as our library's
-# vpGetErrorString gives them) are reported as "ok N # SKIP not
-# implemented yet"; every other failure is "not ok".  Steps whose input a previous step
-# failed to produce are skipped with the reason.
+# Nothing is skipped: a missing prerequisite (the example sources, the
+# test data, a file a previous step failed to produce) fails the steps
+# that need it, with the reason.
 
 LC_ALL=C; export LC_ALL
 MIN_PSNR=40
@@ -33,24 +33,23 @@ NTESTS=22
 here=$(cd "$(dirname "$0")" && pwd)
 srcdir=${TOP_SRCDIR:-${abs_top_srcdir:-${VP_TOP_SRCDIR:-$(cd "$here/.." && pwd)}}}
 builddir=${TOP_BUILDDIR:-${abs_top_builddir:-${VP_TOP_BUILDDIR:-$srcdir}}}
-shared=${VOLPACK_SHARED:-$srcdir/../shared}
+data=${VP_TEST_DATA:-$builddir/test-data}
 exdir=${VP_EXAMPLES_DIR:-/usr/share/doc/libvolpack1-dev/examples}
 CC=${CC:-gcc}
-refimg=$shared/reference/volpack-images/rendervolume-classified.pgm
-reffiles=$shared/reference/volpack-files
+refimg=$data/volpack-images/rendervolume-classified.pgm
+reffiles=$data/volpack-files
 
 n=0
 failed=0
 ok()      { n=$((n + 1)); echo "ok $n - $1"; }
 notok()   { n=$((n + 1)); echo "not ok $n - $1"; failed=$((failed + 1)); }
-skipped() { n=$((n + 1)); echo "ok $n - $1 # SKIP $2"; }
 comment() { sed -e 's/^/# /' -e 's/[[:space:]]*$//'; }
 
 echo "1..$NTESTS"
 
-skip_rest() {
+fail_rest() {
     while [ "$n" -lt "$NTESTS" ]; do
-        skipped "step $((n + 1))" "$1"
+        notok "step $((n + 1)) ($1)"
     done
     exit 0
 }
@@ -62,9 +61,8 @@ for f in $need; do
     [ -f "$exdir/$f" ] || [ -f "$exdir/$f.gz" ] || have_src=no
 done
 if [ "$have_src" = no ]; then
-    skipped "VolPack example sources" \
-        "not found in $exdir (apt-get install libvolpack1-dev)"
-    skip_rest "VolPack example sources not found"
+    notok "VolPack example sources: not found in $exdir (apt-get install libvolpack1-dev)"
+    fail_rest "VolPack example sources not found"
 fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/vp-examples.XXXXXX") || {
@@ -84,16 +82,21 @@ for f in "$exdir"/*; do
     esac
 done
 chmod u+w "$work"/* 2>/dev/null
-# the input volume: the shared folder's copy, else the package's own
-if [ -f "$shared/data/brainsmall.den" ]; then
-    cp "$shared/data/brainsmall.den" "$work/brainsmall.den" || copy_ok=no
+# the input volume: the test data folder's (from test/data), not the
+# package's own copy
+rm -f "$work/brainsmall.den"
+if [ -f "$data/brainsmall.den" ]; then
+    cp "$data/brainsmall.den" "$work/brainsmall.den" || copy_ok=no
+    chmod u+w "$work/brainsmall.den"
+else
+    echo "# $data/brainsmall.den is missing (\"make check\" unpacks it)"
 fi
 [ -f "$work/brainsmall.den" ] || copy_ok=no
 if [ "$copy_ok" = yes ]; then
-    ok "example sources and brainsmall.den copied from $exdir"
+    ok "example sources copied from $exdir, brainsmall.den from $data"
 else
     notok "copying example sources and brainsmall.den into $work"
-    skip_rest "no work directory"
+    fail_rest "no work directory"
 fi
 
 # --- our library ----------------------------------------------------------
@@ -174,27 +177,13 @@ int main(int argc, char **argv)
     return p >= atof(argv[3]) ? 0 : 1;
 }
 EOF
-cat > "$work/vp_errstr.c" <<'EOF'
-/* prints the strings of the codes that mean "not implemented yet" */
-#include <stdio.h>
-#include "volpack.h"
-int main(void) { const char *s;
-#ifdef VPERROR_NOT_IMPLEMENTED
-    s = vpGetErrorString(VPERROR_NOT_IMPLEMENTED); if (s) printf("%s\n", s);
-#endif
-    s = vpGetErrorString(VPERROR_BAD_OPTION);
-    printf("%s\n", s ? s : "invalid option"); return 0; }
-EOF
-if (cd "$work" && $CC -O2 -w vp_psnr.c -o vp_psnr -lm &&
-    $CC $cflags vp_errstr.c -o vp_errstr $linkargs) > "$work/tools.log" 2>&1 &&
-   "$work/vp_errstr" > "$work/unimpl.txt" && [ -s "$work/unimpl.txt" ]; then
-    ok "helper tools built (\"not implemented\" means: $(sed 's/.*/"&"/' "$work/unimpl.txt" | paste -sd, -))"
+if (cd "$work" && $CC -O2 -w vp_psnr.c -o vp_psnr -lm) > "$work/tools.log" 2>&1
+then
+    ok "helper tool vp_psnr built"
 else
     comment < "$work/tools.log"
-    notok "helper tools built against our library"
-    printf '%s\n' "not implemented in this version" "invalid option" > "$work/unimpl.txt"
+    notok "helper tool vp_psnr built"
 fi
-sed 's/^/VolPack error: /' "$work/unimpl.txt" > "$work/unimpl.pat"
 
 # --- 4-7. compile the examples unchanged ---------------------------------------
 for prog in makevolume classifyvolume rendervolume makeoctree; do
@@ -214,7 +203,7 @@ for prog in makevolume classifyvolume rendervolume makeoctree; do
     [ -x "$work/$prog" ] && bins="$bins $prog"
 done
 if [ -z "$bins" ]; then
-    skipped "binaries resolve libvolpack to our build" "no binary was built"
+    notok "binaries resolve libvolpack to our build (no binary was built)"
 else
     for prog in $bins; do
         res=$(ldd "$work/$prog" 2>/dev/null | awk '/libvolpack/ {print $1, $3}')
@@ -243,14 +232,14 @@ fi
 
 # --- running the examples ------------------------------------------------------------
 # xrun <output file> <program> [args]: runs the program in $work.  Returns
-# 0 if it succeeded and wrote the output file; otherwise sets $why to
-# "skip <reason>" or "fail <reason>" and returns 1.
+# 0 if it succeeded and wrote the output file; otherwise sets $why to the
+# reason and returns 1.
 xrun() {
     out=$1; shift
     why=
     log="$work/run_$(echo "$*" | tr ' -' '__').log"
     if [ ! -x "$work/$1" ]; then
-        why="skip $1 was not built"
+        why="$1 was not built"
         return 1
     fi
     rm -f "$work/$out"
@@ -259,22 +248,17 @@ xrun() {
     [ $rc -eq 0 ] && [ -s "$work/$out" ] && return 0
     comment < "$log"
     rm -f "$work/$out"
-    if grep -q -F -f "$work/unimpl.pat" "$log"; then
-        why="skip not implemented yet (issue 4): $(grep -F -f "$work/unimpl.pat" "$log" | head -1)"
-    elif [ $rc -eq 0 ]; then
-        why="fail exit 0 but $out missing or empty"
+    if [ $rc -eq 0 ]; then
+        why="exit 0 but $out missing or empty"
     else
-        why="fail exit status $rc"
+        why="exit status $rc: $(grep -m1 'VolPack error' "$log" || tail -n 1 "$log")"
     fi
     return 1
 }
 
 # tap_why <desc>: the TAP line for a failed xrun
 tap_why() {
-    case "$why" in
-        skip*) skipped "$1" "${why#skip }" ;;
-        *) notok "$1 (${why#fail })" ;;
-    esac
+    notok "$1 ($why)"
 }
 
 # run <desc> <output file> <program> [args]: xrun plus one TAP line
@@ -291,9 +275,9 @@ run() {
 # same <desc> <our file> <reference file>: byte-for-byte comparison
 same() {
     if [ ! -s "$work/$2" ]; then
-        skipped "$1" "$2 was not produced"
+        notok "$1 ($2 was not produced)"
     elif [ ! -f "$3" ]; then
-        skipped "$1" "reference $3 missing"
+        notok "$1 (reference $3 missing)"
     elif cmp "$work/$2" "$3" > "$work/cmp.log" 2>&1; then
         ok "$1"
     else
@@ -308,11 +292,11 @@ same() {
 render() {
     desc=$1; need=$2; shift 2
     if [ ! -s "$work/$need" ]; then
-        skipped "$desc" "$need was not produced"
+        notok "$desc ($need was not produced)"
         return
     fi
     if [ ! -f "$refimg" ]; then
-        skipped "$desc" "reference image $refimg missing"
+        notok "$desc (reference image $refimg missing)"
         return
     fi
     if xrun brainsmall.ppm "$@"; then
@@ -340,7 +324,7 @@ if [ -s "$work/brainsmall.rv" ]; then
     run "classifyvolume writes brainsmall.cv" brainsmall.cv classifyvolume
 else
     rm -f "$work/brainsmall.cv"
-    skipped "classifyvolume writes brainsmall.cv" "brainsmall.rv was not produced"
+    notok "classifyvolume writes brainsmall.cv (brainsmall.rv was not produced)"
 fi
 same "brainsmall.cv is byte-identical to VolPack's" brainsmall.cv \
     "$reffiles/brainsmall.cv"
@@ -356,7 +340,7 @@ render "rendervolume (raw volume, no octree)" brainsmall.rv rendervolume
 if [ -s "$work/brainsmall.rv" ]; then
     run "makeoctree writes brainsmall.oct" brainsmall.oct makeoctree
 else
-    skipped "makeoctree writes brainsmall.oct" "brainsmall.rv was not produced"
+    notok "makeoctree writes brainsmall.oct (brainsmall.rv was not produced)"
 fi
 same "brainsmall.oct is byte-identical to VolPack's" brainsmall.oct \
     "$reffiles/brainsmall.oct"
@@ -365,7 +349,7 @@ same "brainsmall.oct is byte-identical to VolPack's" brainsmall.oct \
 if [ -s "$work/brainsmall.oct" ]; then
     render "rendervolume -octree" brainsmall.rv rendervolume -octree
 else
-    skipped "rendervolume -octree" "brainsmall.oct was not produced"
+    notok "rendervolume -octree (brainsmall.oct was not produced)"
 fi
 
 # 18-19. classifyvolume -rawdata (vpClassifyScalars from brainsmall.den)
@@ -392,8 +376,7 @@ if [ -s "$work/brainsmall.rv" ] && [ -s "$work/brainsmall.oct" ]; then
     fi
 else
     rm -f "$work/brainsmall.cv"
-    skipped "classifyvolume -octree writes brainsmall.cv" \
-        "brainsmall.rv or brainsmall.oct was not produced"
+    notok "classifyvolume -octree writes brainsmall.cv (brainsmall.rv or brainsmall.oct was not produced)"
 fi
 render "rendervolume -classified after classifyvolume -octree" \
     brainsmall.cv rendervolume -classified

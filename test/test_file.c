@@ -2,18 +2,17 @@
  * test_file.c: the file formats of src/file.c (.rv, .cv, .vpc).
  *
  *  - round trips of synthetic volumes and contexts, compared exactly;
- *  - VolPack's own brainsmall.rv and brainsmall.cv (shared folder): the
- *    counts of facts 3.1/3.2, and a store that is byte-identical to the
- *    file read;
+ *  - VolPack's own brainsmall.rv and brainsmall.cv (made by test/mkref
+ *    with the original library): their header counts and array sizes,
+ *    and a store that is byte-identical to the file read;
  *  - byte-swapped files load to the same data;
  *  - every truncation of small files, and corrupted headers, fail with
  *    VPERROR_IO or VPERROR_BAD_FILE, leave the context byte for byte as it
  *    was, and free everything they allocated (counted through the
  *    allocation-logging callbacks; valgrind checks the rest).
  *
- * The shared folder is $VOLPACK_SHARED, else VP_TOP_SRCDIR "/../shared"
- * (compile time), else $VP_TOP_SRCDIR/../shared, else ../shared; tests
- * that need it are skipped when it is missing.
+ * VolPack's files are in the test data folder (VP_TEST_DATA, made by
+ * "make check"); a missing file is a failure.
  */
 #define _GNU_SOURCE
 #include <stdarg.h>
@@ -34,6 +33,7 @@
 
 #include "volpack.h"
 #include "vp_internal.h"
+#include "testutil.h"
 
 /* ---------------------------------------------------------------------
  * Helpers: random numbers, allocation counting, an in-memory file.
@@ -358,53 +358,20 @@ static void assert_rle_equal(const vpRLE *a, const vpRLE *b, size_t bpv)
 }
 
 /* ---------------------------------------------------------------------
- * The shared folder.
+ * VolPack's files in the test data folder.
  * ------------------------------------------------------------------- */
 
-static int is_dir(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-static const char *shared_dir(void)
-{
-    static char buf[4096];
-    const char *env = getenv("VOLPACK_SHARED");
-
-    if (env != NULL && env[0] != '\0')
-        return is_dir(env) ? env : NULL;
-#ifdef VP_TOP_SRCDIR
-    snprintf(buf, sizeof buf, "%s/../shared", VP_TOP_SRCDIR);
-    if (is_dir(buf))
-        return buf;
-#endif
-    env = getenv("VP_TOP_SRCDIR");
-    if (env != NULL && env[0] != '\0') {
-        snprintf(buf, sizeof buf, "%s/../shared", env);
-        if (is_dir(buf))
-            return buf;
-    }
-    return is_dir("../shared") ? "../shared" : NULL;
-}
-
-/* "<shared>/reference/volpack-files/<name>" in a static buffer, or NULL
- * (with a message) when it is not there. */
+/* "<data folder>/volpack-files/<name>" in a static buffer; the test
+ * fails when it is not there. */
 static const char *vp_file(const char *name)
 {
     static char buf[4200];
-    const char *dir = shared_dir();
     struct stat st;
 
-    if (dir == NULL) {
-        print_message("shared folder not found (set VOLPACK_SHARED)\n");
-        return NULL;
-    }
-    snprintf(buf, sizeof buf, "%s/reference/volpack-files/%s", dir, name);
-    if (stat(buf, &st) != 0) {
-        print_message("%s is missing\n", buf);
-        return NULL;
-    }
+    snprintf(buf, sizeof buf, "%s/volpack-files/%s", tu_data_dir(), name);
+    if (stat(buf, &st) != 0)
+        fail_msg("%s is missing (\"make check\" makes it with test/mkref)",
+                 buf);
     return buf;
 }
 
@@ -729,11 +696,6 @@ static void test_rv_brainsmall(void **state)
     vpContext *b;
     int fd;
     (void)state;
-
-    if (path == NULL) {
-        skip();
-        return;
-    }
     orig = slurp(path, &len);
     assert_int_equal(len, 5505104);
     b = vpCreateContext();
@@ -1015,11 +977,6 @@ static void test_cv_brainsmall(void **state)
     vpContext *b;
     double t[9];
     (void)state;
-
-    if (path == NULL) {
-        skip();
-        return;
-    }
     orig = slurp(path, &len);
     assert_int_equal(len, 3215848);
 
@@ -1117,11 +1074,6 @@ static void test_cv_brainsmall_render(void **state)
     unsigned char *image;
     size_t lit = 0;
     (void)state;
-
-    if (path == NULL) {
-        skip();
-        return;
-    }
     b = load_brainsmall_cv(path);
     shade = malloc((VP_NORM_MAX + 1) * sizeof(float));
     image = calloc(256, 256);
@@ -1507,11 +1459,6 @@ static void test_truncated_brainsmall(void **state)
     Vol dst;
     CvMap m;
     (void)state;
-
-    if (path == NULL) {
-        skip();
-        return;
-    }
     orig = slurp(path, &len);
     cv_map(orig, len, &m);
     victim(&dst);

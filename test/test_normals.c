@@ -14,6 +14,7 @@
 #include <string.h>
 #include "volpack.h"
 #include "vp_internal.h"
+#include "testutil.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -505,47 +506,30 @@ static void test_errors(void **state)
  * The real thing: VolPack's makevolume output for brainsmall.
  * ------------------------------------------------------------------- */
 
-static FILE *open_shared(const char *rel)
+/* <data folder>/<rel>, opened for reading; the test fails when it cannot
+ * be opened. */
+static FILE *open_data(const char *rel)
 {
     char path[4096];
-    const char *env = getenv("VOLPACK_SHARED");
     FILE *f;
 
-    if (env != NULL && env[0] != '\0') {
-        snprintf(path, sizeof(path), "%s/%s", env, rel);
-        return fopen(path, "rb");
-    }
-#ifdef VP_TOP_SRCDIR
-    snprintf(path, sizeof(path), "%s/../shared/%s", VP_TOP_SRCDIR, rel);
-    if ((f = fopen(path, "rb")) != NULL)
-        return f;
-#endif
-    env = getenv("VP_TOP_SRCDIR");
-    if (env != NULL && env[0] != '\0') {
-        snprintf(path, sizeof(path), "%s/../shared/%s", env, rel);
-        if ((f = fopen(path, "rb")) != NULL)
-            return f;
-    }
-    snprintf(path, sizeof(path), "../shared/%s", rel);
-    return fopen(path, "rb");
+    snprintf(path, sizeof(path), "%s/%s", tu_data_dir(), rel);
+    if ((f = fopen(path, "rb")) == NULL)
+        fail_msg("cannot open %s (\"make check\" makes it)", path);
+    return f;
 }
 
 static void test_brainsmall_matches_volpack(void **state)
 {
     enum { X = 128, Y = 128, Z = 84, N = X * Y * Z };
-    FILE *den = open_shared("data/brainsmall.den");
-    FILE *rv = open_shared("reference/volpack-files/brainsmall.rv");
+    FILE *den = open_data("brainsmall.den");
+    FILE *rv = open_data("volpack-files/brainsmall.rv");
     unsigned char *scal = NULL, *want = NULL, *vox = NULL;
     vpContext *vpc;
     long diff = 0;
     size_t i;
 
     (void)state;
-    if (den == NULL || rv == NULL) {
-        if (den) fclose(den);
-        if (rv) fclose(rv);
-        skip();
-    }
     scal = malloc(N);
     want = malloc(4 * (size_t)N);
     vox = malloc(4 * (size_t)N);

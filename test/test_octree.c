@@ -8,7 +8,7 @@
  *    below;
  *  - vpOctreeMask against a brute-force mask computed from those nodes,
  *    and no visible voxel inside a node it calls transparent;
- *  - .oct round trips, VolPack's own brainsmall.oct (shared folder): our
+ *  - .oct round trips, VolPack's own brainsmall.oct (test/mkref): our
  *    octree of brainsmall.rv is byte-identical to it, and it loads and
  *    stores back unchanged, also from the other byte order;
  *  - every truncation of a small .oct file and corrupted files fail
@@ -18,8 +18,8 @@
  *    principal axes (several shaders, strided raw data) and for brainsmall;
  *  - every error code of the seven functions, and the octree timer.
  *
- * The shared folder is $VOLPACK_SHARED, else VP_TOP_SRCDIR "/../shared";
- * tests that need it are skipped with a message when it is missing.
+ * VolPack's files are in the test data folder (VP_TEST_DATA, made by
+ * "make check"); a missing file is a failure.
  */
 #define _GNU_SOURCE
 #include <stdarg.h>
@@ -185,20 +185,15 @@ static unsigned char *read_file(const char *path, size_t *len)
     return buf;
 }
 
-/* The shared file rel, or NULL after a message (the caller skips). */
-static char *shared_file(const char *rel)
+/* The malloc'd path of rel in the test data folder; the test fails when
+ * the file is not there. */
+static char *data_file(const char *rel)
 {
-    char *path = tu_shared_path(rel);
-    if (path == NULL) {
-        print_message("shared folder not found (set VOLPACK_SHARED): "
-                      "skipping\n");
-        return NULL;
-    }
-    if (!tu_file_exists(path)) {
-        print_message("%s is missing: skipping\n", path);
-        free(path);
-        return NULL;
-    }
+    char *path = tu_data_path(rel);
+    assert_non_null(path);
+    if (!tu_file_exists(path))
+        fail_msg("%s is missing (\"make check\" makes it with test/mkref)",
+                 path);
     return path;
 }
 
@@ -1027,20 +1022,14 @@ static void test_truncated_and_corrupt(void **state)
 
 static void test_brainsmall_file(void **state)
 {
-    char *rv = shared_file("reference/volpack-files/brainsmall.rv");
-    char *oct = shared_file("reference/volpack-files/brainsmall.oct");
+    char *rv = data_file("volpack-files/brainsmall.rv");
+    char *oct = data_file("volpack-files/brainsmall.oct");
     unsigned char *vp, *ours, *sw;
     size_t lvp, lours;
     vpContext *vpc;
     int fd, size;
     (void)state;
 
-    if (rv == NULL || oct == NULL) {
-        free(rv);
-        free(oct);
-        skip();
-        return;
-    }
     vp = read_file(oct, &lvp);
     assert_non_null(vp);
     vpc = vpCreateContext();
@@ -1346,17 +1335,10 @@ static void test_raw_render_brainsmall(void **state)
     tu_brain *b = NULL;
     unsigned char want[TU_IMAGE_SIZE * TU_IMAGE_SIZE];
     static const double yaws[] = { 0, 30, 45, 60, 90, 130, 200, 300 };
-    int axes = 0, r;
+    int axes = 0;
     (void)state;
 
-    r = tu_brain_create(1.0, NULL, &b);
-    if (r == -1) {
-        print_message("brainsmall.den not found (set VOLPACK_SHARED): "
-                      "skipping\n");
-        skip();
-        return;
-    }
-    assert_int_equal(r, VP_OK);
+    TU_BRAIN_OR_FAIL(1.0, &b);
     for (int oct = 0; oct < 2; oct++) {
         if (oct) {
             assert_int_equal(vpMinMaxOctreeThreshold(b->vpc, 0, 4), VP_OK);
@@ -1470,10 +1452,9 @@ static double time_frames(vpContext *vpc, vpResult (*render)(vpContext *),
 
 static void test_rendervolume(void **state)
 {
-    char *rv = shared_file("reference/volpack-files/brainsmall.rv");
-    char *oct = shared_file("reference/volpack-files/brainsmall.oct");
-    char *pgm = shared_file(
-        "reference/volpack-images/rendervolume-classified.pgm");
+    char *rv = data_file("volpack-files/brainsmall.rv");
+    char *oct = data_file("volpack-files/brainsmall.oct");
+    char *pgm = data_file("volpack-images/rendervolume-classified.pgm");
     rv_scene *s;
     tu_image ref;
     unsigned char *octbuf, classified[256 * 256];
@@ -1481,13 +1462,6 @@ static void test_rendervolume(void **state)
     double t_raw, t_oct, t_cl;
     (void)state;
 
-    if (rv == NULL || oct == NULL || pgm == NULL) {
-        free(rv);
-        free(oct);
-        free(pgm);
-        skip();
-        return;
-    }
     assert_int_equal(tu_read_pgm(pgm, &ref), 0);
     assert_int_equal(ref.width, 256);
     octbuf = read_file(oct, &octlen);

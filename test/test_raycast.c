@@ -784,10 +784,7 @@ static void test_ray_cutoff(void **state)
 static tu_brain *brain_small(double opacity)
 {
     tu_brain *b = NULL;
-    if (tu_brain_create(opacity, NULL, &b) != VP_OK) {
-        tu_brain_free(b);
-        return NULL;
-    }
+    TU_BRAIN_OR_FAIL(opacity, &b);
     assert_int_equal(vpSetImage(b->vpc, b->image, BW, BW, BW, VP_LUMINANCE),
                      VP_OK);
     assert_int_equal(vpSeti(b->vpc, VP_STEREO_RENDERER, VP_RENDERER_RAYCAST),
@@ -803,10 +800,6 @@ static void test_brain(void **state)
     double p;
     int m;
     (void)state;
-    if (b == NULL) {
-        print_message("# brainsmall.den not found: skipping\n");
-        skip();
-    }
     /* ray cast vs shear-warp */
     assert_int_equal(vpRenderRayCast(b->vpc), VP_OK);
     memcpy(BM, b->image, NB);

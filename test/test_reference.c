@@ -1,7 +1,7 @@
 /*
  * test_reference.c: renders brainsmall exactly as the real VolPack did for
- * the reference images (shared/reference/README.md, "The stereo
- * references") and compares with them.
+ * the reference images (test/data/README, "the stereo references") and
+ * compares with them.
  *
  *  - mono: for opacity0.2-angle1.0 and opacity1.0-angle1.0, every yaw in
  *    {0,30,45,60,90,130,200,300}, one test per (folder, yaw): PSNR against
@@ -16,7 +16,8 @@
  *
  * PSNR, max error, SSIM are printed as TAP comments ("# ...").  With
  * VP_TEST_KEEP set, our images (and x4 difference images) are written into
- * VP_TEST_OUTDIR.  Without the shared folder or a reference, tests skip.
+ * VP_TEST_OUTDIR.  A missing brainsmall.den or reference image (both in
+ * VP_TEST_DATA, made by "make check") is a failure.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -56,32 +57,17 @@ static tu_brain *brains[MAX_BRAINS];
 static double brain_opacity[MAX_BRAINS];
 static int nbrains;
 
-/* Returns the context for opacity O; skips or fails the current test. */
+/* Returns the context for opacity O; fails the current test if it cannot
+ * be built. */
 static tu_brain *get_brain(double opacity)
 {
     tu_brain *b = NULL;
-    int i, r;
+    int i;
 
     for (i = 0; i < nbrains; i++)
         if (brain_opacity[i] == opacity)
             return brains[i];
-    if (tu_shared_dir() == NULL) {
-        printf("# shared folder not found (set VOLPACK_SHARED): skipping\n");
-        skip();
-    }
-    r = tu_brain_create(opacity, NULL, &b);
-    if (r == -1) {
-        printf("# data/brainsmall.den missing or unreadable in %s: "
-               "skipping\n", tu_shared_dir());
-        skip();
-    }
-    if (r != VP_OK) {
-        char msg[512];
-        snprintf(msg, sizeof(msg), "building the context (O=%g): %s -> %s",
-                 opacity, b->step, tu_error_name((vpResult)r));
-        tu_brain_free(b);
-        fail_msg("%s", msg);
-    }
+    TU_BRAIN_OR_FAIL(opacity, &b);
     if (nbrains == MAX_BRAINS) {
         tu_brain_free(b);
         fail_msg("too many contexts");
@@ -108,32 +94,29 @@ static void parse_folder(const char *folder, double *opacity, double *angle)
         fail_msg("cannot parse folder name %s", folder);
 }
 
-/* malloc'd path of reference/volpack-images/<folder>/<name>, or NULL if
- * the shared folder is missing. */
+/* malloc'd path of volpack-images/<folder>/<name> in the data folder. */
 static char *ref_path(const char *folder, const char *name)
 {
     char rel[512];
 
-    snprintf(rel, sizeof(rel), "reference/volpack-images/%s/%s", folder,
-             name);
-    return tu_shared_path(rel);
+    snprintf(rel, sizeof(rel), "volpack-images/%s/%s", folder, name);
+    return tu_data_path(rel);
 }
 
-/* Loads a 256x256 reference; 0 if it is missing (message printed). */
+/* Loads a 256x256 reference, or fails the current test. */
 static int load_ref(const char *folder, const char *name, tu_image *img)
 {
     char *path = ref_path(folder, name);
     int r;
 
-    if (path == NULL) {
-        printf("# shared folder not found (set VOLPACK_SHARED)\n");
-        return 0;
-    }
+    if (path == NULL)
+        fail_msg("out of memory");
     r = tu_read_pgm(path, img);
     if (r == -1) {
-        printf("# reference %s missing\n", path);
+        printf("# reference %s missing (\"make check\" makes it with "
+               "test/mkref)\n", path);
         free(path);
-        return 0;
+        fail_msg("reference image %s/%s missing", folder, name);
     }
     if (r != 0 || img->width != TU_IMAGE_SIZE ||
         img->height != TU_IMAGE_SIZE) {
@@ -263,8 +246,7 @@ static void test_mono(void **state)
 
     parse_folder(c->folder, &opacity, &angle);
     snprintf(name, sizeof(name), "mono_%d.pgm", c->yaw);
-    if (!load_ref(c->folder, name, &ref))
-        skip();
+    load_ref(c->folder, name, &ref);
     b = get_brain(opacity);
     render_or_fail(b, c->yaw, 0.0);
     snprintf(label, sizeof(label), "%s/%s", c->folder, name);
@@ -285,31 +267,17 @@ static void test_stereo(void **state)
     tu_brain *b;
 
     parse_folder(folder, &opacity, &angle);
-    if (tu_shared_dir() == NULL) {
-        printf("# shared folder not found (set VOLPACK_SHARED): skipping\n");
-        skip();
-    }
     b = get_brain(opacity);
     for (i = 0; i < NYAWS; i++) {
         tu_image ref[2], mono;
         char name[2][64], mname[64];
-        int have;
 
         snprintf(name[0], sizeof(name[0]), "left_%d.pgm", yaws[i]);
         snprintf(name[1], sizeof(name[1]), "right_%d.pgm", yaws[i]);
         snprintf(mname, sizeof(mname), "mono_%d.pgm", yaws[i]);
-        have = load_ref(folder, name[0], &ref[0]);
-        if (have && !load_ref(folder, name[1], &ref[1])) {
-            tu_image_free(&ref[0]);
-            have = 0;
-        }
-        if (!have) {
-            printf("# %s yaw %d: references missing, yaw skipped\n",
-                   folder, yaws[i]);
-            continue;
-        }
-        if (!load_ref(folder, mname, &mono))
-            mono.pix = NULL;
+        load_ref(folder, name[0], &ref[0]);
+        load_ref(folder, name[1], &ref[1]);
+        load_ref(folder, mname, &mono);
         for (eye = 0; eye < 2; eye++) {
             double view = eye == 0 ? angle / 2.0 : -angle / 2.0;
             double psnr, p_other, p_mono = -INFINITY;
@@ -342,8 +310,9 @@ static void test_stereo(void **state)
     /* leave the shared context with VIEW = identity */
     tu_brain_set_view(b, 0.0);
     fflush(stdout);
-    if (checked == 0)
-        skip();
+    if (checked != 2 * NYAWS)
+        fail_msg("%s: %d eye images measured, not %d", folder, checked,
+                 2 * NYAWS);
     if (failures > 0)
         fail_msg("%s: %d of %d eye images failed", folder, failures,
                  checked);

@@ -621,11 +621,7 @@ static void test_kernel_brainsmall(void **state)
     tu_brain *b = NULL;
     int e, y, checked = 0;
     (void)state;
-    if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
-        tu_brain_free(b);
-        print_message("# brainsmall.den not found: skipping\n");
-        skip();
-    }
+    TU_BRAIN_OR_FAIL(1.0, &b);
     assert_int_equal(b->vpc->cv->rle_bpv, 4);
     for (e = 0; e < 2; e++) {
         assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY, e ? 1.0 : 0.95),
@@ -794,11 +790,7 @@ static void test_ray_cutoff(void **state)
     double got = 0.0;
     int y;
     (void)state;
-    if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
-        tu_brain_free(b);
-        print_message("# brainsmall.den not found: skipping\n");
-        skip();
-    }
+    TU_BRAIN_OR_FAIL(1.0, &b);
     for (y = 0; y < 2; y++) {
         size_t changed;
         assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);

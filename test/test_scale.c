@@ -429,11 +429,7 @@ static void test_brainsmall_threads(void **state)
     int bpv;
 
     (void)state;
-    if (tu_brain_create(1.0, NULL, &b) != VP_OK) {
-        tu_brain_free(b);
-        print_message("brainsmall.den not found (VOLPACK_SHARED): skipped\n");
-        skip();
-    }
+    TU_BRAIN_OR_FAIL(1.0, &b);
     bpv = b->vpc->cv->rle_bpv;
     ref = rle_clone(zcopy(b->vpc), bpv);
     for (int t = 1; t <= 3; t++) {

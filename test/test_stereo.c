@@ -20,12 +20,15 @@ static const int yaws[] = { 0, 30, 45, 60, 90, 130, 200, 300 };
 #define NYAWS ((int)(sizeof(yaws) / sizeof(yaws[0])))
 
 static tu_brain *brain;
+static char brain_failure[4608];
 static unsigned char L[N], R[N], M[N], L2[N], R2[N];
 
 static int setup(void **state)
 {
     (void)state;
     if (tu_brain_create(1.0, NULL, &brain) != VP_OK) {
+        snprintf(brain_failure, sizeof brain_failure, "%s",
+                 tu_brain_failure());
         tu_brain_free(brain);
         brain = NULL;
     }
@@ -41,10 +44,8 @@ static int teardown(void **state)
 
 #define NEED_BRAIN()                                                      \
     do {                                                                  \
-        if (brain == NULL) {                                              \
-            print_message("# brainsmall.den not found: skipping\n");     \
-            skip();                                                       \
-        }                                                                 \
+        if (brain == NULL)                                                \
+            fail_msg("%s", brain_failure);                                \
     } while (0)
 
 static void stereo(int mode, int reproj, double angle)

@@ -292,13 +292,6 @@ double tu_ssim(const unsigned char *a, const unsigned char *b, int width,
 /* folders                                                              */
 /* ------------------------------------------------------------------ */
 
-static int is_dir(const char *path)
-{
-    struct stat st;
-    return path != NULL && path[0] != '\0' && stat(path, &st) == 0 &&
-           S_ISDIR(st.st_mode);
-}
-
 int tu_file_exists(const char *path)
 {
     struct stat st;
@@ -318,40 +311,15 @@ static char *str_join(const char *a, const char *b)
     return s;
 }
 
-const char *tu_shared_dir(void)
+const char *tu_data_dir(void)
 {
-    static char buf[4096];
-    const char *env = getenv("VOLPACK_SHARED");
-
-    if (env != NULL && env[0] != '\0') {
-        /* an explicit setting wins, even if it is wrong */
-        if (!is_dir(env))
-            return NULL;
-        snprintf(buf, sizeof(buf), "%s", env);
-        return buf;
-    }
-#ifdef VP_TOP_SRCDIR
-    snprintf(buf, sizeof(buf), "%s/../shared", VP_TOP_SRCDIR);
-    if (is_dir(buf))
-        return buf;
-#endif
-    /* the test harness also exports the source tree at run time */
-    env = getenv("VP_TOP_SRCDIR");
-    if (env != NULL && env[0] != '\0') {
-        snprintf(buf, sizeof(buf), "%s/../shared", env);
-        if (is_dir(buf))
-            return buf;
-    }
-    snprintf(buf, sizeof(buf), "../shared");
-    if (is_dir(buf))
-        return buf;
-    return NULL;
+    const char *env = getenv("VP_TEST_DATA");
+    return (env != NULL && env[0] != '\0') ? env : "test-data";
 }
 
-char *tu_shared_path(const char *rel)
+char *tu_data_path(const char *rel)
 {
-    const char *dir = tu_shared_dir();
-    return dir == NULL ? NULL : str_join(dir, rel);
+    return str_join(tu_data_dir(), rel);
 }
 
 const char *tu_outdir(void)
@@ -499,31 +467,50 @@ static int brain_build(tu_brain *b)
     return VP_OK;
 }
 
+static char brain_failure[4608];
+
+const char *tu_brain_failure(void)
+{
+    return brain_failure;
+}
+
 int tu_brain_create(double opacity, const char *den_path, tu_brain **out)
 {
     tu_brain *b;
     char *path = NULL;
     const size_t n = (size_t)TU_BRAIN_XLEN * TU_BRAIN_YLEN * TU_BRAIN_ZLEN;
+    int r;
 
     *out = NULL;
     if (den_path == NULL) {
-        path = tu_shared_path("data/brainsmall.den");
-        if (path == NULL)
+        path = tu_data_path("brainsmall.den");
+        if (path == NULL) {
+            snprintf(brain_failure, sizeof(brain_failure),
+                     "tu_brain_create: out of memory");
             return -1;
+        }
         den_path = path;
     }
     b = calloc(1, sizeof(*b));
     if (b == NULL) {
+        snprintf(brain_failure, sizeof(brain_failure),
+                 "tu_brain_create: out of memory");
         free(path);
         return -1;
     }
     b->opacity = opacity;
     b->scalars = tu_load_den(den_path);
-    free(path);
     if (b->scalars == NULL) {
+        snprintf(brain_failure, sizeof(brain_failure),
+                 "tu_brain_create(%g): cannot read %s (\"make check\" "
+                 "unpacks it from test/data/brainsmall.den.gz into the "
+                 "folder VP_TEST_DATA names, test-data/ of the build tree)",
+                 opacity, den_path);
+        free(path);
         free(b);
         return -1;
     }
+    free(path);
     b->voxels_size = (int)(n * sizeof(tu_voxel));
     b->voxels = calloc(n, sizeof(tu_voxel));
     b->vpc = vpCreateContext();
@@ -531,9 +518,17 @@ int tu_brain_create(double opacity, const char *den_path, tu_brain **out)
     if (b->voxels == NULL || b->vpc == NULL) {
         snprintf(b->step, sizeof(b->step), "%s",
                  b->vpc == NULL ? "vpCreateContext()" : "calloc(voxels)");
-        return VPERROR_NO_MEMORY;
+        r = VPERROR_NO_MEMORY;
+    } else {
+        r = brain_build(b);
     }
-    return brain_build(b);
+    if (r != VP_OK)
+        snprintf(brain_failure, sizeof(brain_failure),
+                 "tu_brain_create(%g): %s failed: %s", opacity, b->step,
+                 tu_error_name((vpResult)r));
+    else
+        brain_failure[0] = '\0';
+    return r;
 }
 
 vpResult tu_brain_set_model(tu_brain *b, double yaw_degrees)
@@ -660,6 +655,10 @@ vpContext *tu_small_scene(tu_small *d, int channels)
     return vpc;
 }
 
+/* The random views use the stereo options, which VolPack 1.0 lacks:
+   without them (test/mkref.c is built against VolPack 1.0's header) the
+   rest of this file still builds. */
+#ifdef VP_STEREO_ANGLE
 void tu_random_view(unsigned *seed, int index, int channels, int max_size,
                     tu_rview *v)
 {
@@ -710,3 +709,4 @@ vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
         return r;
     return vpSeti(vpc, VP_NUM_THREADS, threads);
 }
+#endif /* VP_STEREO_ANGLE */

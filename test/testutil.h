@@ -3,16 +3,17 @@
  *
  *  - 8-bit binary PGM (P5) reading and writing;
  *  - image metrics: PSNR, maximum absolute error, mean, SSIM;
- *  - locating the shared reference folder and the test output folder;
+ *  - locating the test data folder and the test output folder;
  *  - loading brainsmall.den and building the exact brainsmall pipeline
- *    VolPack used for the reference images (reference/README.md, "The
+ *    VolPack used for the reference images (test/data/README, "The
  *    stereo references").
  *
  * Environment:
- *   VOLPACK_SHARED  path of the shared folder (default: VP_TOP_SRCDIR
- *                   "/../shared", VP_TOP_SRCDIR given with -D at compile
- *                   time; else $VP_TOP_SRCDIR/../shared at run time; else
- *                   "../shared" relative to the working dir)
+ *   VP_TEST_DATA    the test data folder that "make check" makes in the
+ *                   build tree (default "test-data"): brainsmall.den,
+ *                   unpacked from test/data/brainsmall.den.gz, and what
+ *                   test/mkref (built against the original VolPack) made
+ *                   from it: volpack-files/ and volpack-images/
  *   VP_TEST_OUTDIR  where tests write files (default ".")
  *   VP_TEST_KEEP    if set (non-empty, not "0"), tests keep their images
  */
@@ -82,10 +83,11 @@ double tu_ssim(const unsigned char *a, const unsigned char *b, int width,
 
 /* ---- folders ---- */
 
-/* The shared folder (static string), or NULL if it does not exist. */
-const char *tu_shared_dir(void);
-/* malloc'd "<shared>/<rel>", or NULL if the shared folder is missing. */
-char *tu_shared_path(const char *rel);
+/* The test data folder: $VP_TEST_DATA or "test-data" (static string;
+ * whether it exists is the caller's to check). */
+const char *tu_data_dir(void);
+/* malloc'd "<data folder>/<rel>" (NULL only when out of memory). */
+char *tu_data_path(const char *rel);
 int tu_file_exists(const char *path);
 /* The output folder: $VP_TEST_OUTDIR or "." (static string). */
 const char *tu_outdir(void);
@@ -134,7 +136,7 @@ typedef struct {
 
 /*
  * Builds the reference context for opacity O from den_path (NULL: the
- * shared folder's data/brainsmall.den): 4-byte voxels through
+ * data folder's brainsmall.den): 4-byte voxels through
  * vpVolumeNormals, the density and gradient ramps, VP_MIN_VOXEL_OPACITY
  * 0.05*O, vpClassifyVolume, lookup shader (1 channel, 1 material), the
  * material, VP_LIGHT0, depth cueing, VP_MAX_RAY_OPACITY 0.95,
@@ -144,9 +146,24 @@ typedef struct {
  *
  * Returns VP_OK with *out set, a VolPack error code (the failing call is
  * named in (*out)->step and *out is still set, so tu_brain_free() it), or
- * -1 if the .den file is missing or unreadable (*out is NULL).
+ * -1 if the .den file is missing or unreadable (*out is NULL).  Either
+ * way tu_brain_failure() then says what failed (the call and its error
+ * string, or the file that cannot be read).
  */
 int tu_brain_create(double opacity, const char *den_path, tu_brain **out);
+/* Why the last tu_brain_create() failed ("" after a success). */
+const char *tu_brain_failure(void);
+
+/* In a CMocka test: *pb = the reference context for opacity O, or the
+ * test fails with tu_brain_failure() as its message. */
+#define TU_BRAIN_OR_FAIL(opacity, pb)                                    \
+    do {                                                                  \
+        if (tu_brain_create((opacity), NULL, (pb)) != VP_OK) {            \
+            tu_brain_free(*(pb));                                         \
+            *(pb) = NULL;                                                 \
+            fail_msg("%s", tu_brain_failure());                           \
+        }                                                                 \
+    } while (0)
 /* MODEL = identity, vpRotate(Y, yaw), vpRotate(X, -15); vpShadeTable. */
 vpResult tu_brain_set_model(tu_brain *b, double yaw_degrees);
 /* VIEW = identity (view_yaw == 0) or vpRotate(Y, view_yaw).  The left eye

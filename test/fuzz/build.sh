@@ -15,7 +15,9 @@
 #
 # Environment: CC (default clang-14, else clang), CXX (default clang++-14,
 # else clang++; fuzz_image only), OUT (default ${TMPDIR:-/tmp}/volpack-fuzz),
-# VOLPACK_SHARED (for the brainsmall-derived seeds).
+# VP_TEST_DATA (for the brainsmall-derived seeds: the test data folder
+# that "make check" makes, default ./test-data of the working directory,
+# whose volpack-files/ test/mkref made with the original VolPack).
 # fuzz_image needs OpenImageIO (pkg-config OpenImageIO); without it it is
 # left out.
 set -eu
@@ -79,10 +81,15 @@ echo "build.sh: built $targets in $out"
 case "${1:-}" in
 corpus)
     link "$out/mkcorpus" -fsanitize=address,undefined "$here/mkcorpus.c"
-    shared=${VOLPACK_SHARED:-$top/../shared}
+    data=${VP_TEST_DATA:-$(pwd)/test-data}
+    if [ ! -f "$data/volpack-files/brainsmall.rv" ]; then
+        echo "build.sh: $data/volpack-files/brainsmall.rv is missing: run" \
+             "\"make check\" first, or set VP_TEST_DATA" >&2
+        exit 1
+    fi
     rm -rf "$top/test/corpus"
     mkdir -p "$top/test/corpus"
-    "$out/mkcorpus" "$top/test/corpus" "$shared/reference/volpack-files"
+    "$out/mkcorpus" "$top/test/corpus" "$data/volpack-files"
     ;;
 seeds)
     # the PGM seeds, by hand: valid ones, then each way to be wrong
