@@ -365,12 +365,27 @@ check-valgrind:
 	$(MAKE) $(AM_MAKEFLAGS) check \
 	  VALGRIND='valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite'
 
+# "make check" ends by saying how many test cases were skipped and why
+# (check-skips, after the tests and check-api): each SKIP result line of
+# the test logs, with the comment line the test printed before it.  Only
+# what the README names as optional may skip (amide not installed, no
+# shared library to load).
+check-skips: check-TESTS check-api
+	@$(AWK) 'FNR == 1 { why = "" } \
+	  /^# / { why = $$0 } \
+	  /^SKIP: / { n++; line[n] = $$0; reason[n] = why } \
+	  /^(PASS|FAIL|SKIP|XFAIL|XPASS|ERROR): / { why = "" } \
+	  END { printf "check-skips: %d test case%s skipped\n", n, n == 1 ? "" : "s"; \
+	    for (i = 1; i <= n; i++) { print "  " line[i]; \
+	      if (reason[i] != "") print "    " reason[i] } }' \
+	  /dev/null $(TEST_LOGS)
+
 # "make check" also checks the API contract (check-api):
 #  - src/libvolpack.map and doc/Makefile.inc list exactly the functions of
 #    include/volpack.h;
 #  - the built libvolpack.so exports exactly those, has SONAME
 #    libvolpack.so.1 and needs only libm and libc.
-check-local: check-api
+check-local: check-api check-skips
 check-api: $(lib_LTLIBRARIES)
 	@set -e; fail=0; tmp=api-check.tmp; rm -rf $$tmp; mkdir $$tmp; \
 	$(SED) -n 's/^.*[^A-Za-z0-9_]\(vp[A-Za-z0-9_]*\) ANSI_ARGS.*$$/\1/p' \
@@ -424,4 +439,4 @@ dist-hook:
 
 EXTRA_DIST += README.md autogen.sh
 
-.PHONY: bench demo check-api check-valgrind
+.PHONY: bench demo check-api check-skips check-valgrind

@@ -1,7 +1,8 @@
 #!/bin/sh
 # test_amide.sh: Debian's amide binary (linked against libvolpack.so.1)
 # must resolve every dynamic symbol against OUR library.  Emits TAP.
-# Skips when amide is not installed or the library is not built shared.
+# Skips when amide is not installed (the README names it as optional) or
+# the library is not built shared (configure --disable-shared).
 #
 # Environment: VP_LIBDIR (folder of our libvolpack.so.1), AMIDE (path of
 # the amide binary, default: the one on PATH).
@@ -10,7 +11,7 @@ echo "1..3"
 amide=${AMIDE:-$(command -v amide 2>/dev/null)}
 libdir=${VP_LIBDIR:-}
 if [ -z "$amide" ] || [ ! -x "$amide" ]; then
-    for n in 1 2 3; do echo "ok $n # SKIP amide is not installed"; done
+    for n in 1 2 3; do echo "ok $n # SKIP amide is not installed (optional: apt-get install amide)"; done
     exit 0
 fi
 if [ -z "$libdir" ] || [ ! -f "$libdir/libvolpack.so.1" ]; then
