@@ -4,7 +4,7 @@
 # output for automake's tap-driver.sh.
 #
 # CMocka 1.1.5 prints a skipped test as "not ok N # SKIP name", which
-# tap-driver counts as a failure (build-notes P6): rewrite it to "ok N # SKIP".
+# automake's tap-driver counts as a FAIL: rewrite it to "ok N # SKIP".
 #
 # CMocka exits with the number of failed tests.  When that equals the number
 # of "not ok" lines, the failures are already counted from the TAP lines and

@@ -3,7 +3,7 @@
  * (src/classify.c) and the run-length copies (src/rle.c).
  *
  * The reference for every classified volume is a brute-force
- * classification of the raw voxels straight from the fact sheet: a voxel
+ * classification of the raw voxels by VolPack 1.0's rule: a voxel
  * is kept when the float product of its table lookups exceeds the float
  * threshold, and its record is the first rle_bpv-1 raw bytes plus
  * (int)(255*opacity).  Each axis copy is decoded voxel by voxel and
@@ -159,7 +159,8 @@ static int brute_record(const vpContext *vpc, const unsigned char *voxel,
     return 1;
 }
 
-/* World axes along i, j, k of each copy (facts §4.1). */
+/* World axes along i, j, k of each copy, as VolPack 1.0 orders them: the
+ * X copy runs y, z, x; the Y copy z, x, y; the Z copy x, y, z. */
 static const int copy_axes[3][3] = { { 1, 2, 0 }, { 2, 0, 1 }, { 0, 1, 2 } };
 
 /*
@@ -1288,7 +1289,9 @@ static void test_brainsmall_matches_volpack(void **state)
         word(cvf, 0) != VP_CVFILE_MAGIC)
         fail_msg("VolPack's brainsmall.rv or brainsmall.cv has no valid "
                  "header");
-    /* the raw volume as makevolume wrote it (facts §3.1) */
+    /* the raw volume as makevolume wrote it: the header (magic, sizes,
+     * bytes per voxel, field counts; from byte 44 the field sizes, then
+     * their offsets, then their maxima), then the voxels */
     vpc = vpCreateContext();
     assert_non_null(vpc);
     nvf = (int)word(rv, 20);
@@ -1319,7 +1322,8 @@ static void test_brainsmall_matches_volpack(void **state)
     rle_bpv = (int)word(cvf, 16);
     assert_int_equal(vpc->cv->rle_bpv, rle_bpv);
 
-    /* the .cv copies, X, Y, Z, each padded to 8 bytes (facts §3.2) */
+    /* the .cv copies, X, Y, Z, after the 64-byte header and 12 bytes per
+     * field, each padded to 8 bytes */
     off = (64 + 12 * (size_t)word(cvf, 20) + 7) & ~(size_t)7;
     for (int a = 0; a < 3; a++) {
         size_t nruns = word(cvf, 24 + 12 * (size_t)a);

@@ -1,5 +1,5 @@
 /*
- * test_extremes.c: numerical extremes of issue 6, with asserted results.
+ * test_extremes.c: numerical extremes, with asserted results.
  *
  * Volumes of 1x1x1, 1xNx1 and long thin ones (runs over 255 voxels), the
  * largest dimension the format allows (VP_MAX_VOLUME_DIM) and one past it;

@@ -13,11 +13,14 @@
  * libvolpack1; VOLPACK_LIB overrides), opened with dlopen(RTLD_NOW |
  * RTLD_LOCAL | RTLD_DEEPBIND) so that its calls of its own public
  * functions reach its own code, not ours, and called through dlsym'd
- * pointers (the 1.0 prototypes are ours).  Without it every test is
- * skipped with a message.  Under AddressSanitizer, which refuses
+ * pointers (the 1.0 prototypes are ours).  Without it every test fails
+ * with a message (libvolpack1-dev, which the README's test command
+ * installs, brings it).  Under AddressSanitizer, which refuses
  * RTLD_DEEPBIND, it is opened without that flag, which is safe only
  * because this program links our library statically and exports no vp*
- * symbol (checked: dlsym(RTLD_DEFAULT, "vpCreateContext") == NULL).
+ * symbol (checked: dlsym(RTLD_DEFAULT, "vpCreateContext") == NULL); when
+ * it does, the real VolPack cannot be loaded safely and the tests are
+ * skipped with that reason.
  *
  * The scene: a 32x28x24 volume of VolPack's example voxel {short normal;
  * uchar density; uchar gradient}, normals and the shade table computed
@@ -100,6 +103,7 @@ static Lib ours = {
 static Lib real;
 static int have_real = -1;      /* -1: not tried yet */
 static char no_real[512];
+static int real_unloadable;     /* a sanitizer build: skip, not fail */
 static void *real_handle;
 
 static void load_real(void)
@@ -117,6 +121,7 @@ static void load_real(void)
         snprintf(no_real, sizeof no_real, "AddressSanitizer refuses "
                  "RTLD_DEEPBIND and our vp* symbols are global: the real "
                  "VolPack cannot be loaded safely");
+        real_unloadable = 1;
         return;
     }
     flags &= ~RTLD_DEEPBIND;
@@ -153,10 +158,12 @@ static void load_real(void)
 #define NEED_REAL() \
     do { \
         load_real(); \
-        if (have_real != 1) { \
+        if (have_real != 1 && real_unloadable) { \
             printf("# SKIP: %s\n", no_real); \
             skip(); \
         } \
+        if (have_real != 1) \
+            fail_msg("%s", no_real); \
     } while (0)
 
 #define CHECK(L, call) \

@@ -1,6 +1,7 @@
 /*
- * test_legacy.c: VolPack used the way the legacy applications use it
- * (reference/legacy-apps.md section 2).  Every scene here is our own; no
+ * test_legacy.c: VolPack used the way the legacy applications (AMIDE,
+ * AFNI, Amrvis, DeskVox, ...) use it: their voxel layouts and the calls
+ * and behaviours they rely on.  Every scene here is our own; no
  * application code exists in this project.  Each test follows one
  * application's voxel layout and call sequence:
  *
@@ -248,7 +249,7 @@ static void amide_ramps(amide *a)
     CHECK(vpRamp(a->gradient_ramp, sizeof(float), 2, gx, gy));
 }
 
-/* The AMIDE load sequence of legacy-apps 2.1 (in its order).  The voxels
+/* The order in which AMIDE sets up and loads a volume.  The voxels
  * are shared from `share` if it is not NULL (then not owned). */
 static amide *amide_new(const unsigned char *scalars_in, amide *share)
 {

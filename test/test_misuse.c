@@ -1,5 +1,5 @@
 /*
- * test_misuse.c: the misuse matrix of issue 6.  Every public function is
+ * test_misuse.c: the misuse matrix.  Every public function is
  * called with a NULL context, NULL buffers, zero, negative and huge sizes
  * (products that overflow int and size_t among them), out-of-range fields,
  * unknown options, wrong table sizes, NaN and infinity in every double

@@ -197,7 +197,8 @@ static void test_gradient_rounding(void **state)
 
     (void)state;
     /* |g|/2 = 0.5, 1.5, 2.5, 2: VolPack rounds to nearest, ties to even
-     * (its brainsmall.rv shows this; the fact sheet says truncation) */
+     * (its brainsmall.rv shows this, although truncation would be the
+     * obvious reading of its code) */
     one_gradient(vpc, 1, 0, 0, &g, &n);
     assert_int_equal(g, 0);
     assert_int_equal(n, 4050);

@@ -1,5 +1,5 @@
 /*
- * test_soak.c: long runs and threads (issue 6).
+ * test_soak.c: long runs and threads.
  *
  *  - test_soak: 2,000 renders (1,000 mono + 1,000 stereo pairs; 10,000
  *    renders with VP_SOAK=1) on a small volume, changing the view every

@@ -1,7 +1,9 @@
 /*
  * test_view.c: the screen matrix and the shear-warp factorization against
- * the values the real VolPack 1.0 reports (volpack-facts.md §4.2, §4.3,
- * §6 "vptest").
+ * the values the real VolPack 1.0 reports for the same views (its
+ * principal axis, the shear and translation of the factorization, and the
+ * intermediate image size, as printed by a small program built against
+ * VolPack 1.0).
  */
 #include <math.h>
 #include <stdio.h>
@@ -56,7 +58,7 @@ typedef struct {
     int axis, order, w, h;
 } view_case;
 
-/* The real VolPack's answers for these views (facts §6, vptest). */
+/* The real VolPack's answers for these views. */
 static const view_case cases[] = {
     { "front", 0, 0, VP_Z_AXIS, 1, 129, 129 },
     { "ry=30", 30, 0, VP_Z_AXIS, 1, 177, 129 },
