@@ -1,6 +1,8 @@
 # doc/Makefile.inc: the man pages, one per public function of include/volpack.h
 # (doc/<function>.3) plus the overview doc/volpack.3.  Included by Makefile.am.
 # "make check" (check-api) fails if this list and the header disagree.
+# The man pages refer to the documents below by their installed place,
+# $(docdir) (/usr/local/share/doc/volpack-stereo with the default prefix).
 dist_man3_MANS = \
 	doc/volpack.3 \
 	doc/vpBicubicFilter.3 \
@@ -87,3 +89,10 @@ dist_man3_MANS = \
 	doc/vpVolumeNormals.3 \
 	doc/vpWindow.3 \
 	doc/vpWindowPHIGS.3
+
+# The manual's chapters, installed in $(docdir) and distributed.
+dist_doc_DATA = \
+	doc/stereo.md \
+	doc/raycast.md \
+	doc/speed.md \
+	doc/hardening.md
