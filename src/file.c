@@ -1,5 +1,5 @@
 /*
- * file.c: VolPack 1.0's file formats (facts 3.1, 3.2, 3.4): raw volumes
+ * file.c: VolPack 1.0's file formats, byte for byte: raw volumes
  * (.rv), classified volumes (.cv) and context dumps (.vpc).  Min-max
  * octree files (.oct) are in octree.c.
  *
@@ -22,9 +22,6 @@
 #include <sys/stat.h>
 
 #include "vp_internal.h"
-
-/* From rle.c; vp_internal.h is a fixed contract, so declared here (as in
- * classify.c). */
 
 /* ---------------------------------------------------------------------
  * I/O through the callbacks.
@@ -170,7 +167,7 @@ static void swap_records(unsigned char *rec, size_t count, size_t bpv,
 }
 
 /* ---------------------------------------------------------------------
- * Raw volumes (.rv, facts 3.1): 11 words, field_size[nvf],
+ * Raw volumes (.rv): 11 words, field_size[nvf],
  * field_offset[nvf], field_max[nvf], then the voxel block as in memory.
  * ------------------------------------------------------------------- */
 
@@ -347,7 +344,7 @@ vpResult vpLoadRawVolume(vpContext *vpc, int fd)
 }
 
 /* ---------------------------------------------------------------------
- * Classified volumes (.cv, facts 3.2): 16 header words, the shading
+ * Classified volumes (.cv): 16 header words, the shading
  * fields, padding to 8, then for each copy X, Y, Z that exists its run
  * lengths, voxel records and per-slice scan offsets, each padded to 8.
  * ------------------------------------------------------------------- */
@@ -695,7 +692,7 @@ vpResult vpLoadClassifiedVolume(vpContext *vpc, int fd)
 }
 
 /* ---------------------------------------------------------------------
- * Context dumps (.vpc, facts 3.4).
+ * Context dumps (.vpc).
  *
  * VolPack dumps the first 2120 bytes of its own context struct.  This
  * context has another layout, so each field is written at the offset and

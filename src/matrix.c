@@ -85,7 +85,7 @@ void vp_matrix_copy(vpMatrix4 dst, const vpMatrix4 src)
 
 void vp_rotation_matrix(vpMatrix4 m, int axis, double degrees)
 {
-    /* VolPack's rotation is the transpose of the OpenGL one (facts 1.6):
+    /* VolPack's rotation is the transpose of the OpenGL one:
      * a positive angle turns clockwise looking toward +axis.  The angle
      * is not snapped at multiples of 90 degrees, because the principal
      * axis choice downstream depends on the exact cos/sin values. */
@@ -254,7 +254,7 @@ vpResult vpScale(vpContext *vpc, double sx, double sy, double sz)
  * matrix is, in the context's concatenation mode.
  * ------------------------------------------------------------------- */
 
-/* The parallel window of facts 1.6; z = near maps to clip z = -1. */
+/* VolPack's parallel window; z = near maps to clip z = -1. */
 static void parallel_window(vpMatrix4 w, double left, double right,
                             double bottom, double top, double near,
                             double far)
@@ -290,7 +290,7 @@ vpResult vpWindow(vpContext *vpc, int type, double left, double right,
 /*
  * PHIGS view orientation plus parallel view mapping.
  *
- * Choices (VolPack's exact PHIGS code is not documented in the facts):
+ * Choices (VolPack 1.0's manual does not give its exact PHIGS mapping):
  *  - View reference coordinates: n = vpn/|vpn|, u = vup x n normalized,
  *    v = n x u; the orientation matrix has rows u, v, n and moves vrp to
  *    the origin.

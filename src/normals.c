@@ -8,12 +8,12 @@
  * the codes 2+2p (z >= 0) and 3+2p (z < 0); codes 0 and 1 are the zero
  * normal.
  *
- * Rounding.  The fact sheet says the projected coordinates are truncated
- * and the gradient magnitude is (int)(0.5*|g|).  The brainsmall.rv that
- * VolPack's own makevolume wrote (reference/volpack-files) disagrees: all
- * 1 376 256 voxels match only when both are rounded to nearest, ties to
- * even (rint), with x = rint(nx * (44/L1)) on the normalized gradient.
- * The shipped file is the ground truth, so that is what is done here.
+ * Rounding.  Truncating the projected coordinates and taking the gradient
+ * magnitude as (int)(0.5*|g|) looks natural, but the brainsmall.rv that
+ * VolPack's own makevolume wrote disagrees: all 1 376 256 voxels match
+ * only when both are rounded to nearest, ties to even (rint), with
+ * x = rint(nx * (44/L1)) on the normalized gradient.  VolPack's file is
+ * the ground truth, so that is what is done here.
  */
 #include <math.h>
 #include <stdint.h>
@@ -298,7 +298,7 @@ static void scanline(const unsigned char *s, const unsigned char *ym,
     }
 }
 
-/* The field checks shared by both entry points (facts 1.2). */
+/* The field checks shared by both entry points (VolPack 1.0's errors). */
 static vpResult check_fields(vpContext *vpc, int scalar_field,
                              int grad_field, int norm_field,
                              field_offsets *f)

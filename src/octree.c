@@ -1,5 +1,5 @@
 /*
- * octree.c: the min-max octree of VolPack 1.0 (facts 1.4, 3.3, 4.8):
+ * octree.c: the min-max octree of VolPack 1.0:
  * building it from the raw voxels, its .oct file, vpOctreeMask, and the
  * per-render classification that lets vpRenderRawVolume (raw.c) skip
  * regions no voxel of which can be visible.
@@ -780,7 +780,7 @@ vpResult vpOctreeMask(vpContext *vpc, unsigned char *array, int array_size,
 }
 
 /* ---------------------------------------------------------------------
- * .oct files (facts 3.3).  Header: 14 words, then param_size[ncp],
+ * .oct files, as VolPack 1.0 writes them.  Header: 14 words, then param_size[ncp],
  * param_max[ncp], node_offset[ncp], then octree_bytes of nodes; all in the
  * writer's byte order.
  * ------------------------------------------------------------------- */

@@ -1,6 +1,6 @@
 /*
  * raw.c: vpRenderRawVolume, shear-warp rendering straight from the raw
- * voxels (facts 1.8, 4.8).
+ * voxels.
  *
  * The raw voxels are classified, for the current view's principal axis
  * only, into a temporary run-length copy laid out in that axis' i,j,k

@@ -274,7 +274,7 @@ vpResult vpSetDepthCueing(vpContext *vpc, double front_factor,
 }
 
 /* ---------------------------------------------------------------------
- * vpShadeTable (facts 4.9).
+ * vpShadeTable.
  * ------------------------------------------------------------------- */
 
 typedef struct {
@@ -376,7 +376,8 @@ static void shade_code(const shade_job *j, int code, const double *n,
     }
 }
 
-/* chkShadow of facts 1: on success *use_shadow says whether to split. */
+/* The shadow checks VolPack 1.0 makes before a render:
+ * on success *use_shadow says whether to split. */
 vpResult vp_check_shadow(vpContext *vpc, int *use_shadow)
 {
     int l;
@@ -417,7 +418,7 @@ vpResult vpShadeTable(vpContext *vpc)
         return r;
     if ((r = vp_check_shadow(vpc, &use_shadow)) != VP_OK)
         return r;
-    /* VolPack returns this one without recording it (facts 5.2 item 4) */
+    /* VolPack returns this one without recording it (test_shade checks it) */
     if (vp_matrix_invert(inv, (const double (*)[4])
                          vpc->transforms[VP_MODEL]) != VP_OK)
         return VPERROR_SINGULAR;
