@@ -10,6 +10,7 @@ AM_CPPFLAGS = -I$(top_srcdir)/include -I$(top_srcdir)/src $(CMOCKA_CFLAGS)
 AM_CFLAGS = -std=gnu11 -Wall -Wextra -ffp-contract=off
 AM_CXXFLAGS = -Wall -Wextra $(OIIO_CFLAGS)
 
+bin_PROGRAMS =
 noinst_LTLIBRARIES =
 noinst_PROGRAMS =
 check_LTLIBRARIES =
@@ -72,7 +73,8 @@ include doc/Makefile.inc
 EXTRA_DIST += doc/Makefile.inc doc/stereo.md doc/speed.md
 
 # ---------------------------------------------------------------------------
-# Examples (built by "make", not installed).
+# The command vpstereo (installed) and the examples (built by "make", not
+# installed).
 #
 # examples/libvpexample.la: the built-in phantom, the .den reader and the
 #                           reference scene set-up (C).
@@ -109,14 +111,16 @@ noinst_LTLIBRARIES += examples/libvpimage.la
 examples_libvpimage_la_SOURCES = examples/vp_image.cpp examples/vp_image.h
 examples_libvpimage_la_LIBADD = $(OIIO_LIBS)
 
-noinst_PROGRAMS += examples/vpdemo
-examples_vpdemo_SOURCES = examples/vpdemo.c
-examples_vpdemo_LDADD = examples/libvpexample.la examples/libvpimage.la \
+# vpstereo: a stereo pair of a volume file or of the built-in phantom
+# (doc/vpstereo.1).  Installed: libtool relinks it against the installed
+# libvolpack; the two convenience libraries are linked in.
+bin_PROGRAMS += examples/vpstereo
+examples_vpstereo_SOURCES = examples/vpstereo.c
+examples_vpstereo_LDADD = examples/libvpexample.la examples/libvpimage.la \
 	libvolpack.la $(LIBM)
-examples_vpdemo_LDFLAGS = -no-install
 # Link with the C++ driver: libvpimage is C++ and libtool drops -lstdc++
-# from convenience libraries (P1, P2).  The file never exists.
-nodist_EXTRA_examples_vpdemo_SOURCES = examples/cxxlink-dummy.cxx
+# from convenience libraries.  The file never exists.
+nodist_EXTRA_examples_vpstereo_SOURCES = examples/cxxlink-dummy.cxx
 endif
 
 # "make bench": build and run the benchmarks (BENCH_ARGS are passed on).
@@ -133,15 +137,23 @@ bench: examples/bench_render$(EXEEXT) examples/bench_stereo$(EXEEXT) \
 	./examples/bench_warp$(EXEEXT) $(BENCH_ARGS) && \
 	./examples/bench_scale$(EXEEXT) $(BENCH_SCALE_ARGS)
 
-# "make demo": a stereo pair of the built-in phantom (and of brainsmall if
-# the shared data is there) in the build directory, with its time and V.
+# "make demo": a stereo pair of the built-in phantom, and of brainsmall when
+# a copy is at hand (libvolpack1-dev's, or test/data's), in the build
+# directory, with the times and V.
+VP_DEMO_DEN = /usr/share/doc/libvolpack1-dev/examples/brainsmall.den
 if HAVE_OIIO
-demo: examples/vpdemo$(EXEEXT)
-	./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo.png'
-	@if test -f '$(VOLPACK_SHARED)/data/brainsmall.den'; then \
-	  echo "./examples/vpdemo -stereo -o '$(abs_builddir)/vpdemo-brain.png' '$(VOLPACK_SHARED)/data/brainsmall.den'"; \
-	  ./examples/vpdemo$(EXEEXT) -stereo -o '$(abs_builddir)/vpdemo-brain.png' \
-	    '$(VOLPACK_SHARED)/data/brainsmall.den' || exit 1; \
+demo: examples/vpstereo$(EXEEXT)
+	./examples/vpstereo$(EXEEXT) -o '$(abs_builddir)/vpstereo.png'
+	@den=; \
+	if test -f '$(VP_DEMO_DEN)'; then den='$(VP_DEMO_DEN)'; \
+	elif test -f '$(srcdir)/test/data/brainsmall.den.gz'; then \
+	  gzip -dc '$(srcdir)/test/data/brainsmall.den.gz' >vpstereo-brain.den \
+	    && den=vpstereo-brain.den; \
+	fi; \
+	if test -n "$$den"; then \
+	  echo "./examples/vpstereo -yaw 130 -o '$(abs_builddir)/vpstereo-brain.png' $$den"; \
+	  ./examples/vpstereo$(EXEEXT) -yaw 130 \
+	    -o '$(abs_builddir)/vpstereo-brain.png' "$$den" || exit 1; \
 	fi
 else
 demo:
@@ -149,9 +161,10 @@ demo:
 endif
 
 CLEANFILES += bench_scale.csv bench_scale.svg
-CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
-	vpdemo_sbs.png vpdemo_anaglyph.png vpdemo-brain_left.png \
-	vpdemo-brain_right.png vpdemo-brain_sbs.png vpdemo-brain_anaglyph.png
+CLEANFILES += vpstereo_left.png vpstereo_right.png vpstereo_sbs.png \
+	vpstereo_anaglyph.png vpstereo-brain.den vpstereo-brain_left.png \
+	vpstereo-brain_right.png vpstereo-brain_sbs.png \
+	vpstereo-brain_anaglyph.png
 
 # ---------------------------------------------------------------------------
 # Tests: CMocka, one group per binary, TAP output through test/cmocka-tap.sh
@@ -163,7 +176,7 @@ CLEANFILES += vpdemo.png vpdemo-brain.png vpdemo_left.png vpdemo_right.png \
 #   VP_LIBDIR        $(abs_top_builddir)/.libs (libvolpack.so / libvolpack.a)
 #   VP_LIBTOOL       the libtool script, to link against libvolpack.la
 #   VP_ENABLE_SHARED, VP_ENABLE_STATIC  yes/no
-#   VP_HAVE_OIIO     yes/no (examples/vpdemo is built)
+#   VP_HAVE_OIIO     yes/no (examples/vpstereo is built)
 #   VP_VALGRIND      the VALGRIND command (empty unless make check-valgrind)
 #   CC, VP_CFLAGS, VP_CPPFLAGS (-I.../include), VP_LIBM
 
@@ -199,7 +212,8 @@ VP_UNIT_TESTS = \
 	test/test_scale \
 	test/test_nomem
 check_PROGRAMS += $(VP_UNIT_TESTS)
-TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh
+TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh \
+	test/test_vpstereo.sh
 
 test_test_context_SOURCES = test/test_context.c
 test_test_context_LDADD = $(VP_TEST_LIBS)
@@ -279,7 +293,7 @@ test_test_scale_SOURCES = test/test_scale.c
 test_test_scale_LDADD = $(VP_TEST_LIBS) -lpthread
 test_test_scale_LDFLAGS = -no-install
 if HAVE_OIIO
-# the examples' image reader (C++, so linked with the C++ driver as vpdemo)
+# the examples' image reader (C++, so linked with the C++ driver as vpstereo)
 check_PROGRAMS += test/test_vp_image
 TESTS += test/test_vp_image
 test_test_vp_image_SOURCES = test/test_vp_image.c
@@ -291,6 +305,7 @@ endif
 endif
 EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
+	test/test_vpstereo.sh \
 	test/fuzz test/cmocka-filter.c
 
 TEST_EXTENSIONS = .sh
