@@ -118,6 +118,9 @@ bin_PROGRAMS += examples/vpstereo
 examples_vpstereo_SOURCES = examples/vpstereo.c
 examples_vpstereo_LDADD = examples/libvpexample.la examples/libvpimage.la \
 	libvolpack.la $(LIBM)
+# the installed library, not VolPack 1.0 (which has no vpRenderStereo) when
+# both are on the loader's path
+examples_vpstereo_LDFLAGS = -Wl,-rpath,'$(libdir)'
 # Link with the C++ driver: libvpimage is C++ and libtool drops -lstdc++
 # from convenience libraries.  The file never exists.
 nodist_EXTRA_examples_vpstereo_SOURCES = examples/cxxlink-dummy.cxx

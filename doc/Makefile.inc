@@ -87,3 +87,9 @@ dist_man3_MANS = \
 	doc/vpVolumeNormals.3 \
 	doc/vpWindow.3 \
 	doc/vpWindowPHIGS.3
+
+# the page of the installed command (installed with it: it needs OpenImageIO)
+EXTRA_DIST += doc/vpstereo.1
+if HAVE_OIIO
+dist_man1_MANS = doc/vpstereo.1
+endif

@@ -107,6 +107,14 @@ for o in -o -yaw -pitch -size -opacity -ramp -gramp -angle -mode -reproj \
 done
 if [ -z "$missing" ]; then ok "-h lists every option"
 else notok "-h does not list:$missing"; fi
+# the man page documents every option -h lists
+opts=$(sed -n 's/^ *\(-[a-z]*\)[ ,].*/\1/p' out.txt | sort -u)
+missing=
+for o in $opts -version; do
+    grep -q -- "^\.B[IR]* \\\\$o\\b" "$srcdir/doc/vpstereo.1" || missing="$missing $o"
+done
+if [ -n "$opts" ] && [ -z "$missing" ]; then ok "doc/vpstereo.1 documents every option"
+else notok "doc/vpstereo.1 does not document:$missing"; fi
 vp -version
 if [ "$rc" = 0 ] && grep -q '^vpstereo (volpack-stereo) [0-9]' out.txt
 then ok "-version"; else notok "-version (rc $rc)"; fi
