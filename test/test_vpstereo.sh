@@ -55,6 +55,18 @@ else
 fi
 cd "$work" || exit 99
 
+# valgrind cannot run every OpenImageIO build: where a library's
+# constructor uses an instruction valgrind does not know, every program
+# linked with OIIO dies with SIGILL before main (doc/hardening.md).
+if [ -n "$VP_VALGRIND" ]; then
+    "$builddir/libtool" --mode=execute $VP_VALGRIND "$prog" -version \
+        >/dev/null 2>&1
+    if [ $? -ne 0 ]; then
+        echo "# vpstereo does not start under '$VP_VALGRIND' here: it runs without it"
+        VP_VALGRIND=
+    fi
+fi
+
 # vp ARGS...: runs vpstereo; stdout in out.txt, stderr in err.txt, the exit
 # status in $rc.  Under valgrind its error exit (99) counts as a crash.
 vp() {
