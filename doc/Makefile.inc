@@ -96,3 +96,9 @@ dist_doc_DATA = \
 	doc/raycast.md \
 	doc/speed.md \
 	doc/hardening.md
+
+# the page of the installed command (installed with it: it needs OpenImageIO)
+EXTRA_DIST += doc/vpstereo.1
+if HAVE_OIIO
+dist_man1_MANS = doc/vpstereo.1
+endif
