@@ -247,6 +247,10 @@ static __attribute__((noinline)) void VP_CAT(KNAME, _pend)(vpKArgs *ka,
                 b &= b - 1;
                 if (p < 0 || p > icount)
                     continue;
+                /* (most visits find the four voxels transparent) */
+                if (!(sum_voxel_bits(sr->tm, p, icount) |
+                      sum_voxel_bits(sr->bm, p, icount)))
+                    continue;
                 SUM_VOXEL(sum_voxel(sr->tm, sr->tb, sr->td0, p - 1, icount,
                                     bpv), pta, ptc, LOAD_T);
                 SUM_VOXEL(sum_voxel(sr->tm, sr->tb, sr->td0, p, icount, bpv),

@@ -1407,6 +1407,17 @@ sum_voxel(const uint64_t *m, const uint32_t *b, const unsigned char *d0,
                          vp_popcount64(w & ((UINT64_C(1) << o) - 1))) * bpv;
 }
 
+/* Whether voxel p-1 or p of a scanline of n voxels (mask m) is there. */
+static inline unsigned sum_voxel_bits(const uint64_t *m, int p, int n)
+{
+    unsigned b = 0;
+    if (p < n)
+        b = (unsigned)(m[p >> 6] >> (p & 63)) & 1u;
+    if (p > 0)
+        b |= (unsigned)(m[(p - 1) >> 6] >> ((p - 1) & 63)) & 1u;
+    return b;
+}
+
 #define SUM_VOXEL(rec, a, c, LOAD)                                         \
     do {                                                                   \
         if ((rec) != NULL) { LOAD(rec, a, c); }                            \

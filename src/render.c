@@ -42,11 +42,16 @@ vpResult vp_ibuf_reserve(vpContext *vpc, vpIntImage *ib, int w, int h,
     return VP_OK;
 }
 
-void vp_clear_ibuf(vpIntImage *ib)
+void vp_clear_pix(vpIntImage *ib)
 {
     size_t n = (size_t)ib->width * ib->height;
     memset(ib->pix, 0, n * (ib->channels + 1) * sizeof(float));
-    memset(ib->lnk, 0, n * sizeof(uint32_t));
+}
+
+void vp_clear_ibuf(vpIntImage *ib)
+{
+    vp_clear_pix(ib);
+    memset(ib->lnk, 0, (size_t)ib->width * ib->height * sizeof(uint32_t));
 }
 
 /* dc[c] = front * exp(-density * (1 - c*q)): transmission at depth c*q. */

@@ -503,8 +503,14 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
          * off its sums (it is never shown) */
         if (!middle || st.sums)
             vp_clear_ibuf(rib);
-        for (e = 0; e < ntargets; e++)
-            vp_clear_ibuf(tib[e]);
+        /* (a target read off the sums keeps its full pixels in bit masks:
+         * its links are not read) */
+        for (e = 0; e < ntargets; e++) {
+            if (st.sums)
+                vp_clear_pix(tib[e]);
+            else
+                vp_clear_ibuf(tib[e]);
+        }
         vpc->timer_us[VPTIMER_CLEAR] += vp_now_us() - t1;
 
         vp_kargs_init(vpc, &vrend, rle, rib, &ka);

@@ -565,6 +565,8 @@ vpResult vp_render_view(vpContext *vpc, const vpView *v, const vpRLE *rle,
 vpResult vp_render_composite(vpContext *vpc, const vpView *v,
                              const vpRLE *rle, vpIntImage *ib);
 void vp_clear_ibuf(vpIntImage *ib);
+/* The pixels only (an image whose links nothing reads). */
+void vp_clear_pix(vpIntImage *ib);
 vpResult vp_depth_cue_pixels(vpContext *vpc, const vpView *v, vpIntImage *ib);
 /* vp_depth_cue_pixels in two steps: the table (the only write to the
  * context; VPERROR_NO_MEMORY), then the pixels (reads only). */
