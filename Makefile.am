@@ -206,7 +206,8 @@ VP_UNIT_TESTS = \
 	test/test_threads \
 	test/test_corpus \
 	test/test_scale \
-	test/test_nomem
+	test/test_nomem \
+	test/test_composite_stereo
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh \
 	test/test_vpstereo.sh
@@ -241,6 +242,9 @@ test_test_reference_LDFLAGS = -no-install
 test_test_nomem_SOURCES = test/test_nomem.c
 test_test_nomem_LDADD = $(VP_TEST_LIBS)
 test_test_nomem_LDFLAGS = -no-install
+test_test_composite_stereo_SOURCES = test/test_composite_stereo.c
+test_test_composite_stereo_LDADD = $(VP_TEST_LIBS)
+test_test_composite_stereo_LDFLAGS = -no-install
 test_test_stereo_SOURCES = test/test_stereo.c
 test_test_stereo_LDADD = $(VP_TEST_LIBS)
 test_test_stereo_LDFLAGS = -no-install
@@ -314,7 +318,9 @@ EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
 # original VolPack 1.0 (its volpack.h alone in test/orig-include, its
 # libvolpack.a by full path; configure finds them), never against
 # include/volpack.h.  test/data/README says what each file is.
-EXTRA_DIST += test/data/README test/data/brainsmall.den.gz test/mkref.c
+#   test-data/stereo-before.raw  unpacked from test/data/stereo-before.raw.gz
+EXTRA_DIST += test/data/README test/data/brainsmall.den.gz test/mkref.c \
+	test/data/stereo-before.raw.gz test/mkbefore.c
 if ENABLE_TESTS
 check_DATA = test-data/stamp
 endif
@@ -336,7 +342,13 @@ test/mkref$(EXEEXT): $(srcdir)/test/mkref.c $(srcdir)/test/testutil.c \
 	  -I$(srcdir)/test -o $@ $(srcdir)/test/mkref.c \
 	  $(srcdir)/test/testutil.c '$(VP_ORIG_LIB)' $(LIBM)
 
-test-data/stamp: test-data/brainsmall.den test/mkref$(EXEEXT)
+test-data/stereo-before.raw: $(srcdir)/test/data/stereo-before.raw.gz
+	@$(MKDIR_P) test-data
+	gzip -dc '$(srcdir)/test/data/stereo-before.raw.gz' >$@.tmp
+	@mv -f $@.tmp $@
+
+test-data/stamp: test-data/brainsmall.den test-data/stereo-before.raw \
+		test/mkref$(EXEEXT)
 	@rm -rf test-data/volpack-files test-data/volpack-images $@
 	./test/mkref$(EXEEXT) test-data/brainsmall.den test-data
 	@touch $@

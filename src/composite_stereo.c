@@ -918,13 +918,11 @@ sum_onto(const vpStereoTargets *st, vpEyeTarget *t, float *px,
  * hook's opacity) or that reached it while it was pending (fill: 0).
  * Returns whether the target still takes samples at x afterwards.
  *
- * A full pixel whose segment so far would fill its target pixel is left
- * as it is: the next flush finds its sums changed and composites the
- * segment (within an offset no other rendered pixel reaches that target
- * pixel), which fills it where the target's own render stops.  Otherwise
- * the pixel's segment becomes an explicit accumulator for that target
+ * The pixel's segment becomes an explicit accumulator for that target
  * (bit t->expl): the segment so far, read off the sums, then each later
- * sample, the pixel's own below the guard, or those it gets as pending.
+ * sample, the pixel's own below the guard, or those it gets as pending;
+ * a segment that would fill the target pixel goes onto it at once, where
+ * the target's own render stops.
  * While a pixel is implicit its slot in t->seg holds its sums at the
  * segment's start. */
 static inline __attribute__((always_inline)) int
@@ -951,10 +949,6 @@ sum_event(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
         const float sa = sg[CH];
         if (tp != NULL) {
             const float d = 1.0f - sa;
-            /* (times d: the test without the division) */
-            if (px[CH] >= maxopf &&
-                (px[CH] - sa) * (1.0f - tp[CH]) >= (maxopf - tp[CH]) * d)
-                return 0;       /* fills it: the flush composites */
             if (sa == 0.0f) {
                 a = px[CH];     /* the ray's first segment */
                 for (c = 0; c < CH; c++)
@@ -1039,27 +1033,6 @@ sum_events_body(vpStereoTargets *st, int r, int su, int n, const int CH,
         const float *cc = st->fqs + (size_t)i * 4;
         const uint64_t bit = UINT64_C(1) << (x & 63);
         const int full = rrow[(size_t)x * PS + CH] >= maxopf;
-        if (full && NE == 1) {
-            /* the common case inline: a full implicit pixel whose
-             * segment fills its target pixel (sum_event's first test) */
-            const vpEyeTarget *t = &st->t[0];
-            const int tr = r + t->nv;
-            const unsigned q = x + (unsigned)t->nu;
-            const float pa = rrow[(size_t)x * PS + CH];
-            if (tr >= 0 && tr < t->ib->height &&
-                q < (unsigned)t->ib->width &&
-                !(t->expl[(size_t)r * mw + (x >> 6)] & bit)) {
-                const float ta =
-                    t->ib->pix[((size_t)tr * t->ib->width + q) * PS + CH];
-                const float sa = t->seg[((size_t)r * W + x) * PS + CH];
-                if (ta < maxopf &&
-                    (pa - sa) * (1.0f - ta) >= (maxopf - ta) * (1.0f - sa)) {
-                    rlnk[x] = 1;
-                    frow[x >> 6] |= bit;
-                    continue;
-                }
-            }
-        }
         for (e = 0; e < NE; e++) {
             vpEyeTarget *t = &st->t[e];
             const int k = CH == 1 ? vp_sum_event_g(st, t, r, x, cc, 1)

@@ -24,6 +24,7 @@ vpResult vp_error(vpContext *vpc, vpResult code)
 }
 
 long vp_test_fail_alloc;
+int vp_test_explicit_segments;
 
 /* The allocation a test chose fails (vp_test_fail_alloc in vp_internal.h);
  * otherwise only a read of a zero. */

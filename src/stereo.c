@@ -487,7 +487,8 @@ vpResult vpRenderStereo(vpContext *vpc, unsigned char *left_image,
             return r;
     st.count = ntargets;
     st.linear = vpc->stereo_reprojection == VP_REPROJECT_LINEAR;
-    st.sums = vpc->stereo_reprojection == VP_REPROJECT_NEAREST;
+    st.sums = vpc->stereo_reprojection == VP_REPROJECT_NEAREST &&
+              !vp_test_explicit_segments;
     r = VP_OK;
     for (e = 0; e < ntargets && r == VP_OK; e++) {
         st.t[e].ib = tib[e];

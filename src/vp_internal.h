@@ -237,6 +237,12 @@ vpResult vp_error(vpContext *vpc, vpResult code);
  * allocation by vp_alloc, vp_calloc or vp_realloc that brings it to 0
  * fails, as if memory had run out.  Set it only while no render runs. */
 extern long vp_test_fail_alloc;
+/* Tests only, like vp_test_fail_alloc: when not 0, nearest stereo
+ * re-projection accumulates every segment explicitly (the kernels of
+ * VP_REPROJECT_SUBPIXEL without its shift) instead of reading segments
+ * off the rendered pixels' sums: the reference the sums are tested
+ * against. */
+extern int vp_test_explicit_segments;
 /* Allocation through the context's logging callbacks; NULL on failure
  * (the caller returns VPERROR_NO_MEMORY).  vpc may be NULL. */
 void *vp_alloc(vpContext *vpc, size_t bytes, const char *use);
