@@ -1033,6 +1033,52 @@ sum_events_body(vpStereoTargets *st, int r, int su, int n, const int CH,
         const float *cc = st->fqs + (size_t)i * 4;
         const uint64_t bit = UINT64_C(1) << (x & 63);
         const int full = rrow[(size_t)x * PS + CH] >= maxopf;
+        if (full && NE == 1) {
+            /* the common case inline (sum_event's first branch): a full
+             * implicit pixel whose segment fills its target pixel */
+            vpEyeTarget *t = &st->t[0];
+            const int tr = r + t->nv;
+            const unsigned q = x + (unsigned)t->nu;
+            uint64_t *xw = t->expl + (size_t)r * mw + (x >> 6);
+            if (tr >= 0 && tr < t->ib->height &&
+                q < (unsigned)t->ib->width && !(*xw & bit)) {
+                const float *px = rrow + (size_t)x * PS;
+                float *tp = t->ib->pix + ((size_t)tr * t->ib->width + q) * PS;
+                float *sg = t->seg + ((size_t)r * W + x) * PS;
+                const float ta = tp[CH], sa = sg[CH];
+                float a, col[3];
+                int c;
+                if (sa == 0.0f) {
+                    a = px[CH];
+                    for (c = 0; c < CH; c++)
+                        col[c] = px[c];
+                } else {
+                    const float inv = 1.0f / (1.0f - sa);
+                    a = (px[CH] - sa) * inv;
+                    for (c = 0; c < CH; c++)
+                        col[c] = (px[c] - sg[c]) * inv;
+                }
+                if (ta < maxopf && a > 0.0f &&
+                    ta + a * (1.0f - ta) >= maxopf) {
+                    *xw |= bit;
+                    for (c = 0; c <= CH; c++)
+                        sg[c] = 0.0f;
+                    if (sum_onto(st, t, tp, t->full + (size_t)tr * t->fullw,
+                                 q, a, col, CH)) {
+                        rlnk[x] = 1;
+                        frow[x >> 6] |= bit;
+                        continue;
+                    }
+                    /* rounding: not full after all, so pending */
+                    t->pend[(size_t)r * mw + (x >> 6)] |= bit;
+                    t->npend[r]++;
+                    st->npall[r]++;
+                    rlnk[x] = 1;
+                    frow[x >> 6] |= bit;
+                    continue;
+                }
+            }
+        }
         for (e = 0; e < NE; e++) {
             vpEyeTarget *t = &st->t[e];
             const int k = CH == 1 ? vp_sum_event_g(st, t, r, x, cc, 1)
