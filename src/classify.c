@@ -17,11 +17,6 @@
 
 /* The scanline body is stamped out per parameter count; without the forced
  * inline GCC may keep one generic copy. */
-#if defined(__GNUC__)
-#define FORCE_INLINE inline __attribute__((always_inline))
-#else
-#define FORCE_INLINE inline
-#endif
 
 vpResult vpSetClassifierTable(vpContext *vpc, int param_num, int param_field,
                               float *table, int table_size)

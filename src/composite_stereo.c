@@ -1711,9 +1711,7 @@ shift_body(vpIntImage *ib, float *racc, float *rows, const int CH)
         }
     }
     /* The copies sit after the sums in one buffer, where a later render
-     * with a larger target image has sums: they must be left zero too
-     * (the last row's copy was not; test_random_views_exact found a
-     * second render of a view differing from the first by 8 pixels). */
+     * with a larger target image has sums: they must be left zero too. */
     memset(rows, 0, 3 * prs * sizeof(float));
 }
 

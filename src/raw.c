@@ -25,11 +25,6 @@ int vp_octree_span_cap(const vpContext *vpc);
 int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
                     int *spans);
 
-#if defined(__GNUC__)
-#define FORCE_INLINE inline __attribute__((always_inline))
-#else
-#define FORCE_INLINE inline
-#endif
 
 
 /* What classifying one voxel needs, in locals of the scanline loop. */

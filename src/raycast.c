@@ -60,7 +60,6 @@
 #define MAX_SAMPLES (1 << 22)
 /* the per-sample functions are specialised for the two sample sizes
  * (PS = 2: luminance, 4: RGB) by inlining them with a constant PS */
-#define FORCE_INLINE inline __attribute__((always_inline))
 /* empty-space skipping: one flag per EMPTY_B^3 block of padded voxel
  * indices, set when every voxel the block's samples can read (the block
  * and its +1 neighbours) is exactly zero */

@@ -14,11 +14,6 @@
 
 /* The transpose body is stamped out per record size; without the forced
  * inline GCC keeps one copy and calls memcpy for every voxel. */
-#if defined(__GNUC__)
-#define FORCE_INLINE inline __attribute__((always_inline))
-#else
-#define FORCE_INLINE inline
-#endif
 
 
 /* Bytes vp_rle_put_pair writes for one run: a run longer than 255 costs

@@ -162,7 +162,7 @@ struct _vp_context {
     double max_opacity;
     int int_width_hint, int_height_hint;
 
-    /* shadows (stored; rendering with shadows is not implemented yet) */
+    /* shadows (shadow.c) */
     int enable_shadows, shadow_light_num, shadow_width_hint,
         shadow_height_hint, shadow_bias;
     float *shadow_color_table;
@@ -301,6 +301,14 @@ vpRLE *vp_rle_create(vpContext *vpc, int ilen, int jlen, int klen);
 unsigned char *vp_rle_put_pair(unsigned char *dst, unsigned transparent,
                                unsigned opaque);
 void vp_rle_free(vpContext *vpc, vpRLE *rle);
+/* A function the compiler must inline, so that its constant arguments
+ * specialise it (the kernels' and loaders' per-layout copies). */
+#if defined(__GNUC__)
+#define FORCE_INLINE inline __attribute__((always_inline))
+#else
+#define FORCE_INLINE inline
+#endif
+
 /* The set bits of x (in SWAR: x86-64's baseline has no popcnt). */
 static inline unsigned vp_popcount64(uint64_t x)
 {
@@ -403,7 +411,8 @@ typedef struct {
                                    slice being composited */
     float *dense;               /* opacities of the slice being added */
 } vpShadow;
-/* chkShadow: errors (recorded), or *use_shadow = 0 when shadows are off
+/* The shadow checks VolPack 1.0 makes before a render: errors (recorded),
+ * or *use_shadow = 0 when shadows are off
  * (or were just turned off for a disabled light) */
 vpResult vp_check_shadow(vpContext *vpc, int *use_shadow);
 /* shade.c: object-space xyz of inv * p (a light vector), normalized, or
