@@ -40,6 +40,7 @@ typedef struct {
     float gray[256];
     float rgb[256 * 3];
     unsigned char img[SW * SW * 4];
+    int rgb_ref;                /* small_ref_voxel gives RGB */
 } small_vol;
 
 static void small_set_opacity(small_vol *s, double maxop)
@@ -371,10 +372,120 @@ static void test_matches_shear_warp(void **state)
     print_message("# built-in volume: ray cast vs shear-warp %.2f dB, SSIM "
                   "%.4f, max error %d\n", p, ss,
                   tu_max_abs_error(rc, sw, sizeof(rc)));
-    /* different reconstruction filters, same scene */
-    assert_true(p >= 30.0);
-    assert_true(ss >= 0.95);
+    /* different reconstruction filters, same scene.  Measured (the "#"
+     * line of make check TESTS=test/test_raycast): 34.34 dB, SSIM 0.9658,
+     * max error 35; bars 1 dB and 0.005 below */
+    assert_true(p >= 33.3);
+    assert_true(ss >= 0.960);
     small_free(s);
+}
+
+/* ---- against the reference ray caster of testutil ---- */
+
+/* The built-in volume's voxels classified from its own tables */
+static void small_ref_voxel(void *client, int x, int y, int z, double *o,
+                            double *c)
+{
+    const small_vol *s = client;
+    const svox *v = &s->vox[(z * SN + y) * SN + x];
+    *o = s->opac[v->density];
+    if (s->rgb_ref) {
+        c[0] = s->rgb[3 * v->color];
+        c[1] = s->rgb[3 * v->color + 1];
+        c[2] = s->rgb[3 * v->color + 2];
+    } else {
+        c[0] = s->gray[v->color];
+    }
+}
+
+/* vpRenderRayCast of vpc against tu_ref_raycast of scene: PSNR and the
+ * largest byte error over the n bytes of image; returns how many bytes
+ * differ */
+static size_t against_ref(vpContext *vpc, const tu_ref_scene *scene,
+                        unsigned char *image, size_t n, const char *what,
+                        double *psnr, int *maxerr)
+{
+    unsigned char *ref = malloc(n), *got = malloc(n);
+    size_t nd;
+    assert_non_null(ref);
+    assert_non_null(got);
+    memset(image, 0x33, n);
+    assert_int_equal(vpRenderRayCast(vpc), VP_OK);
+    memcpy(got, image, n);
+    assert_int_equal(tu_ref_raycast(vpc, scene, ref), VP_OK);
+    *psnr = tu_psnr(got, ref, n);
+    *maxerr = tu_max_abs_error(got, ref, n);
+    print_message("# %s: vpRenderRayCast vs the reference ray caster %.2f "
+                  "dB, max error %d, %zu of %zu bytes differ (mean %.1f)\n",
+                  what, *psnr, *maxerr, tu_count_diff(got, ref, n), n,
+                  tu_mean(ref, n));
+    /* not a blank image */
+    assert_true(tu_mean(ref, n) > 1.0);
+    nd = tu_count_diff(got, ref, n);
+    free(ref);
+    free(got);
+    return nd;
+}
+
+/*
+ * The ray caster against a plain double-precision one (tu_ref_raycast:
+ * trilinear samples of the same classified voxels, no empty-space
+ * skipping, no float arithmetic).  Both take the same samples of the
+ * same premultiplied volume, so they differ only by float rounding.
+ * Cases: the view of small_create (ray cutoff 0.95, then 1.0), opacity 1
+ * voxels with the cutoff 0.9, a step of 0.5 (the opacity correction),
+ * depth cueing, a second view with VIEW rotated, RGB.  Measured (the "#"
+ * lines of make check TESTS=test/test_raycast): every byte equal in every
+ * case.  The bar is one level, not 0: float rounding can move a pixel
+ * that sits on a level boundary across it (truncation), which is no
+ * error of the ray caster.
+ */
+static void test_reference_small(void **state)
+{
+    small_vol *s = small_create(0, 0.5);
+    tu_ref_scene scene = { SN, SN, SN, 1, small_ref_voxel, NULL };
+    small_vol *c;
+    double p;
+    int e;
+    (void)state;
+    scene.client = s;
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in 0.95", &p, &e);
+    assert_true(e <= 1);
+    assert_int_equal(vpSetd(s->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in 1.0", &p, &e);
+    assert_true(e <= 1);
+    small_set_opacity(s, 1.0);
+    assert_int_equal(vpSetd(s->vpc, VP_MAX_RAY_OPACITY, 0.9), VP_OK);
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in O 1.0, 0.9", &p,
+                &e);
+    assert_true(e <= 1);
+    small_set_opacity(s, 0.5);
+    assert_int_equal(vpSetd(s->vpc, VP_RAYCAST_STEP, 0.5), VP_OK);
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in step 0.5", &p,
+                &e);
+    assert_true(e <= 1);
+    assert_int_equal(vpSetd(s->vpc, VP_RAYCAST_STEP, 1.0), VP_OK);
+    assert_int_equal(vpSetDepthCueing(s->vpc, 1.2, 2.0), VP_OK);
+    assert_int_equal(vpEnable(s->vpc, VP_DEPTH_CUE, 1), VP_OK);
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in depth cue", &p,
+                &e);
+    assert_true(e <= 1);
+    assert_int_equal(vpEnable(s->vpc, VP_DEPTH_CUE, 0), VP_OK);
+    assert_int_equal(vpCurrentMatrix(s->vpc, VP_VIEW), VP_OK);
+    assert_int_equal(vpRotate(s->vpc, VP_Y_AXIS, 130.0), VP_OK);
+    assert_int_equal(vpRotate(s->vpc, VP_X_AXIS, 35.0), VP_OK);
+    against_ref(s->vpc, &scene, s->img, SW * SW, "built-in second view", &p,
+                &e);
+    assert_true(e <= 1);
+    small_free(s);
+
+    c = small_create(1, 0.5);
+    c->rgb_ref = 1;
+    scene.client = c;
+    scene.channels = 3;
+    against_ref(c->vpc, &scene, c->img, SW * SW * 3, "built-in RGB", &p, &e);
+    assert_true(e <= 1);
+    small_free(c);
 }
 
 /* ---- stereo on the built-in volume ---- */
@@ -793,6 +904,72 @@ static tu_brain *brain_small(double opacity)
     return b;
 }
 
+/* brainsmall's voxels classified from its own ramps and shade table */
+static void brain_ref_voxel(void *client, int x, int y, int z, double *o,
+                            double *c)
+{
+    const tu_brain *b = client;
+    const tu_voxel *v = &b->voxels[((size_t)z * TU_BRAIN_YLEN + y) *
+                                   TU_BRAIN_XLEN + x];
+    const int g = v->gradient > VP_GRAD_MAX ? VP_GRAD_MAX : v->gradient;
+    const int nrm = v->normal > VP_NORM_MAX ? VP_NORM_MAX : v->normal;
+    *o = (double)b->density_ramp[v->density] * b->gradient_ramp[g];
+    c[0] = b->shade_table[nrm];
+}
+
+/*
+ * brainsmall (depth cueing on, VP_MIN_VOXEL_OPACITY 0.05 O) against the
+ * reference ray caster, at the cutoffs 0.95 and 1.0, O 0.5 and 1.0, yaws
+ * 30 and 130.  Here a few samples lie within float rounding of
+ * VP_MIN_VOXEL_OPACITY or a ray's opacity within rounding of the cutoff,
+ * and the two casters decide them differently: a sample of opacity 0.05
+ * more or less moves a pixel by several levels.  Measured (the "#" lines
+ * of make check TESTS=test/test_raycast, test/test_raycast.log): at worst
+ * 65.59 dB (O 1.0, yaw 130, 0.95), max error 8, at most 24 of 5184 pixels
+ * differing.  Bars: 64.5 dB in every case, max error 8, 40 pixels.
+ */
+static void test_reference_brain(void **state)
+{
+    static const double ops[] = { 0.5, 1.0 };
+    static const double yaws[] = { 30.0, 130.0 };
+    static const double cutoffs[] = { 0.95, 1.0 };
+    double worst = INFINITY;
+    size_t maxd = 0;
+    int o, y, k, maxe = 0, cases = 0;
+    (void)state;
+    for (o = 0; o < 2; o++) {
+        tu_brain *b = brain_small(ops[o]);
+        tu_ref_scene scene = { TU_BRAIN_XLEN, TU_BRAIN_YLEN, TU_BRAIN_ZLEN,
+                               1, brain_ref_voxel, NULL };
+        scene.client = b;
+        for (y = 0; y < 2; y++)
+            for (k = 0; k < 2; k++) {
+                char what[80];
+                double p;
+                int e;
+                size_t nd;
+                assert_int_equal(tu_brain_set_model(b, yaws[y]), VP_OK);
+                assert_int_equal(vpSetd(b->vpc, VP_MAX_RAY_OPACITY,
+                                        cutoffs[k]), VP_OK);
+                snprintf(what, sizeof what, "brainsmall O %.1f yaw %.0f "
+                         "cutoff %.2f", ops[o], yaws[y], cutoffs[k]);
+                nd = against_ref(b->vpc, &scene, b->image, NB, what, &p, &e);
+                if (nd > maxd) maxd = nd;
+                if (p < worst) worst = p;
+                if (e > maxe) maxe = e;
+                cases++;
+            }
+        tu_brain_free(b);
+    }
+    print_message("# brainsmall against the reference: worst %.2f dB, max "
+                  "error %d, at most %zu pixels differ, over %d views\n",
+                  worst, maxe, maxd, cases);
+    assert_int_equal(cases, 8);
+    assert_true(worst >= 64.5);
+    assert_true(maxe <= 8);
+    assert_true(maxd <= 40);
+}
+
 static void test_brain(void **state)
 {
     tu_brain *b = brain_small(0.5);
@@ -809,7 +986,9 @@ static void test_brain(void **state)
                   "%.4f, max error %d\n", BW, BW, p,
                   tu_ssim(BM, b->image, BW, BW),
                   tu_max_abs_error(BM, b->image, NB));
-    assert_true(p >= 25.0);
+    /* measured (the "#" line, as above): 41.71 dB, SSIM 0.9913, max
+     * error 19; bar 1 dB below */
+    assert_true(p >= 40.7);
     /* at 72 pixels 1 degree moves the brain by under a pixel, which
      * nearest re-projection cannot show: 3 degrees */
     measure(b->vpc, 3.0, BL, BR, BL2, BR2, BW, BW, &q, "brainsmall");
@@ -943,6 +1122,8 @@ int main(void)
         cmocka_unit_test(test_image_edges),
         cmocka_unit_test(test_segment_extremes),
         cmocka_unit_test(test_brain),
+        cmocka_unit_test(test_reference_small),
+        cmocka_unit_test(test_reference_brain),
         cmocka_unit_test(test_ray_cutoff),
         cmocka_unit_test(test_random_views_repeat),
     };

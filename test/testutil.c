@@ -710,3 +710,196 @@ vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
     return vpSeti(vpc, VP_NUM_THREADS, threads);
 }
 #endif /* VP_STEREO_ANGLE */
+
+#ifdef VP_RAYCAST_STEP
+/* ---- the reference ray caster (testutil.h) ---- */
+
+static void ref_mult(double r[4][4], const double a[4][4],
+                     const double b[4][4])
+{
+    int i, j, k;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) {
+            double t = 0.0;
+            for (k = 0; k < 4; k++)
+                t += a[i][k] * b[k][j];
+            r[i][j] = t;
+        }
+}
+
+/* Gauss-Jordan with partial pivoting; -1 if singular. */
+static int ref_invert(double inv[4][4], const double m[4][4])
+{
+    double a[4][8];
+    int i, j, k;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 8; j++)
+            a[i][j] = j < 4 ? m[i][j] : (j - 4 == i);
+    for (k = 0; k < 4; k++) {
+        int p = k;
+        for (i = k + 1; i < 4; i++)
+            if (fabs(a[i][k]) > fabs(a[p][k]))
+                p = i;
+        if (fabs(a[p][k]) < 1e-300)
+            return -1;
+        for (j = 0; j < 8; j++) {
+            double t = a[k][j];
+            a[k][j] = a[p][j];
+            a[p][j] = t;
+        }
+        for (j = 7; j >= k; j--)
+            a[k][j] /= a[k][k];
+        for (i = 0; i < 4; i++)
+            if (i != k)
+                for (j = 7; j >= k; j--)
+                    a[i][j] -= a[i][k] * a[k][j];
+    }
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            inv[i][j] = a[i][j + 4];
+    return 0;
+}
+
+int tu_ref_raycast(vpContext *vpc, const tu_ref_scene *s,
+                   unsigned char *out)
+{
+    const int X = s->xlen, Y = s->ylen, Z = s->zlen, CH = s->channels;
+    const int PS = CH + 1;
+    vpMatrix4 model, view, proj;
+    double pre[4][4] = { { 0 } }, port[4][4] = { { 0 } }, t1[4][4],
+           t2[4][4], vm[4][4], inv[4][4];
+    double step, minop, maxop, front = 1.0, density = 0.0, s_hi = -INFINITY,
+           s_lo = INFINITY, len, ds, maxlen, *vol;
+    int w, h, dc, x, y, q, r;
+    size_t i;
+
+    if ((r = vpGetMatrix(vpc, VP_MODEL, model)) != VP_OK ||
+        (r = vpGetMatrix(vpc, VP_VIEW, view)) != VP_OK ||
+        (r = vpGetMatrix(vpc, VP_PROJECT, proj)) != VP_OK ||
+        (r = vpGeti(vpc, VP_IMAGE_WIDTH, &w)) != VP_OK ||
+        (r = vpGeti(vpc, VP_IMAGE_HEIGHT, &h)) != VP_OK ||
+        (r = vpGetd(vpc, VP_RAYCAST_STEP, &step)) != VP_OK ||
+        (r = vpGetd(vpc, VP_MIN_VOXEL_OPACITY, &minop)) != VP_OK ||
+        (r = vpGetd(vpc, VP_MAX_RAY_OPACITY, &maxop)) != VP_OK ||
+        (r = vpGeti(vpc, VP_DEPTH_CUE, &dc)) != VP_OK)
+        return r;
+    if (dc && ((r = vpGetd(vpc, VP_DEPTH_CUE_FRONT, &front)) != VP_OK ||
+               (r = vpGetd(vpc, VP_DEPTH_CUE_DENSITY, &density)) != VP_OK))
+        return r;
+
+    /* the screen mapping */
+    maxlen = X > Y ? X : Y;
+    if (Z > maxlen)
+        maxlen = Z;
+    pre[0][0] = pre[1][1] = pre[2][2] = 1.0 / maxlen;
+    pre[0][3] = -0.5 * X / maxlen;
+    pre[1][3] = -0.5 * Y / maxlen;
+    pre[2][3] = -0.5 * Z / maxlen;
+    pre[3][3] = 1.0;
+    port[0][0] = port[0][3] = 0.5 * w;
+    port[1][1] = port[1][3] = 0.5 * h;
+    port[2][2] = -0.5;
+    port[2][3] = 0.5;
+    port[3][3] = 1.0;
+    ref_mult(t1, (const double (*)[4])model, (const double (*)[4])pre);
+    ref_mult(t2, (const double (*)[4])view, (const double (*)[4])t1);
+    ref_mult(t1, (const double (*)[4])proj, (const double (*)[4])t2);
+    ref_mult(vm, (const double (*)[4])port, (const double (*)[4])t1);
+    if (ref_invert(inv, (const double (*)[4])vm) != 0)
+        return -1;
+
+    /* the depth grid: from the nearest corner of the box [-1, len] */
+    for (q = 0; q < 8; q++) {
+        const double p[3] = { q & 1 ? X : -1.0, q & 2 ? Y : -1.0,
+                              q & 4 ? Z : -1.0 };
+        const double d = vm[2][0] * p[0] + vm[2][1] * p[1] +
+                         vm[2][2] * p[2] + vm[2][3];
+        if (d > s_hi) s_hi = d;
+        if (d < s_lo) s_lo = d;
+    }
+    len = sqrt(inv[0][2] * inv[0][2] + inv[1][2] * inv[1][2] +
+               inv[2][2] * inv[2][2]);
+    if (!(len > 0.0))
+        return -1;
+    ds = step / len;
+
+    /* the classified, step-corrected, premultiplied volume */
+    vol = malloc((size_t)X * Y * Z * PS * sizeof(double));
+    if (vol == NULL)
+        return -1;
+    for (i = 0; i < (size_t)X * Y * Z; i++) {
+        double o, c[3] = { 0, 0, 0 }, a, *v = vol + i * PS;
+        int k;
+        s->voxel(s->client, (int)(i % X), (int)(i / X % Y),
+                 (int)(i / X / Y), &o, c);
+        if (!(o > minop) || !(o > 0.0))
+            o = 0.0;
+        if (o > 1.0)
+            o = 1.0;
+        a = 1.0 - pow(1.0 - o, step);
+        for (k = 0; k < CH; k++)
+            v[k] = c[k] * a;
+        v[CH] = a;
+    }
+
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++) {
+            double acc[4] = { 0, 0, 0, 0 };
+            int n, k;
+            for (n = 0;; n++) {
+                const double sd = s_hi - n * ds;
+                double p[3], smp[4] = { 0, 0, 0, 0 };
+                int a, lo[3], inside = 1;
+                if (sd < s_lo)
+                    break;
+                for (a = 0; a < 3; a++) {
+                    p[a] = inv[a][0] * x + inv[a][1] * y + inv[a][2] * sd +
+                           inv[a][3];
+                    lo[a] = (int)floor(p[a]);
+                }
+                if (!(p[0] > -1.0 && p[0] < X && p[1] > -1.0 && p[1] < Y &&
+                      p[2] > -1.0 && p[2] < Z))
+                    inside = 0;
+                if (inside) {
+                    int dx, dy, dz;
+                    for (dz = 0; dz < 2; dz++)
+                        for (dy = 0; dy < 2; dy++)
+                            for (dx = 0; dx < 2; dx++) {
+                                const int vx = lo[0] + dx, vy = lo[1] + dy,
+                                          vz = lo[2] + dz;
+                                const double wt =
+                                    (dx ? p[0] - lo[0] : 1.0 - (p[0] - lo[0])) *
+                                    (dy ? p[1] - lo[1] : 1.0 - (p[1] - lo[1])) *
+                                    (dz ? p[2] - lo[2] : 1.0 - (p[2] - lo[2]));
+                                const double *v;
+                                if (vx < 0 || vx >= X || vy < 0 || vy >= Y ||
+                                    vz < 0 || vz >= Z)
+                                    continue;
+                                v = vol + (((size_t)vz * Y + vy) * X + vx) * PS;
+                                for (k = 0; k < PS; k++)
+                                    smp[k] += wt * v[k];
+                            }
+                }
+                if (!(smp[CH] > minop))
+                    continue;
+                if (dc) {
+                    const double f = front *
+                                     exp(-density * (1.0 - (sd > 0.0 ? sd : 0.0)));
+                    for (k = 0; k < CH; k++)
+                        smp[k] *= f;
+                }
+                for (k = 0; k < PS; k++)
+                    acc[k] += (1.0 - acc[CH]) * smp[k];
+                if (maxop < 1.0 && acc[CH] >= maxop)
+                    break;
+            }
+            for (k = 0; k < CH; k++) {
+                const double c = acc[k];
+                out[((size_t)y * w + x) * CH + k] =
+                    !(c > 0.0) ? 0 : c >= 255.0 ? 255 : (unsigned char)c;
+            }
+        }
+    free(vol);
+    return VP_OK;
+}
+#endif /* VP_RAYCAST_STEP */

@@ -230,6 +230,52 @@ vpResult tu_rview_apply(vpContext *vpc, const tu_rview *v,
 unsigned tu_rand_next(unsigned *seed);
 double tu_rand_unit(unsigned *seed);
 
+/* ---- a reference ray caster ---- */
+
+/* The voxel (x, y, z) of a scene, classified by the test itself from its
+ * own voxels and tables: *opacity is the product of the classifier
+ * lookups (the opacity of one voxel of path), colour[0..channels-1] the
+ * shaded colour (the lookup shader's table entry). */
+typedef void (*tu_ref_voxel_fn)(void *client, int x, int y, int z,
+                                double *opacity, double *colour);
+
+typedef struct {
+    int xlen, ylen, zlen;
+    int channels;               /* 1 (VP_LUMINANCE) or 3 (VP_RGB) */
+    tu_ref_voxel_fn voxel;
+    void *client;
+} tu_ref_scene;
+
+/*
+ * A plain ray caster in double precision, written from the conventions of
+ * vpRenderRayCast(3) and doc/raycast.md, sharing no code with the
+ * library: it reads only the options of vpc (vpGetMatrix MODEL, VIEW and
+ * PROJECT, VP_IMAGE_WIDTH/HEIGHT, VP_RAYCAST_STEP, VP_MIN_VOXEL_OPACITY,
+ * VP_MAX_RAY_OPACITY, VP_DEPTH_CUE and its front factor and density).
+ *  - geometry: the screen mapping Viewport.PROJECT.VIEW.MODEL.Pre of
+ *    VolPack (Pre centres the volume and scales its longest side to 1;
+ *    Viewport maps x, y from [-1, 1] to [0, size] and z to the depth
+ *    s = (1 - z)/2), one ray through each pixel (x, y) of row y, column x;
+ *  - samples on the depth grid shared by all rays, s_n = s0 - n ds, s0 the
+ *    nearest depth of the box [-1, len] of voxel positions (the volume and
+ *    its transparent border), ds the depth step that moves the ray
+ *    VP_RAYCAST_STEP voxels;
+ *  - each voxel classified (transparent at or below VP_MIN_VOXEL_OPACITY,
+ *    opacity clamped to 1), opacity corrected for the step,
+ *    a = 1 - (1 - o)^step, colour premultiplied by a; samples interpolate
+ *    colour and opacity trilinearly, transparent outside the volume;
+ *  - depth cue: colour times front * exp(-density (1 - max(s, 0)));
+ *  - front-to-back "over" of the samples above VP_MIN_VOXEL_OPACITY,
+ *    every sample to the back of the box when VP_MAX_RAY_OPACITY is 1 or
+ *    more, else stopping once the opacity reaches it;
+ *  - colour truncated and clamped to 0..255 into out (width * height *
+ *    channels bytes, rows packed).
+ * Returns VP_OK, or the error of the option read that failed (-1 when out
+ * of memory or the matrices are singular).
+ */
+int tu_ref_raycast(vpContext *vpc, const tu_ref_scene *s,
+                   unsigned char *out);
+
 /* "VPERROR_BAD_OPTION (1009: ...)": a static buffer. */
 const char *tu_error_name(vpResult code);
 
