@@ -27,7 +27,13 @@
 # that need it, with the reason.
 
 LC_ALL=C; export LC_ALL
-MIN_PSNR=40
+# The bars for rendervolume's image against VolPack 1.0's.  Measured (the
+# "# PSNR" lines of make check TESTS=test/test_examples.sh,
+# test/test_examples.log): 82.15 dB, max error 1, 26 differing pixels, the
+# same for every way of making the image.  MIN_PSNR is 1 dB below it,
+# MAX_ERR the largest error measured.
+MIN_PSNR=81.1
+MAX_ERR=1
 NTESTS=22
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -146,8 +152,9 @@ fi
 
 # --- 3. helper tools ----------------------------------------------------------
 cat > "$work/vp_psnr.c" <<'EOF'
-/* vp_psnr ours.pgm ref.pgm min_db: PSNR of two 8-bit P5 images;
-   exit 0 if >= min_db, 1 if below, 2 on error */
+/* vp_psnr ours.pgm ref.pgm min_db max_err: PSNR of two 8-bit P5 images;
+   exit 0 if >= min_db and no byte is more than max_err off, 1 if not, 2
+   on error */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -165,7 +172,7 @@ int main(int argc, char **argv)
 {
     int w1, h1, w2, h2, mx = 0; size_t i, n, nd = 0; double s = 0, p;
     unsigned char *a, *b;
-    if (argc != 4) return 2;
+    if (argc != 5) return 2;
     a = rd(argv[1], &w1, &h1); b = rd(argv[2], &w2, &h2);
     if (!a || !b) { printf("cannot read %s\n", a ? argv[2] : argv[1]); return 2; }
     if (w1 != w2 || h1 != h2) { printf("size %dx%d != %dx%d\n", w1, h1, w2, h2); return 2; }
@@ -174,7 +181,7 @@ int main(int argc, char **argv)
         if (d > mx) mx = d; nd += d != 0; }
     p = s == 0 ? INFINITY : 10 * log10(255.0 * 255.0 / (s / n));
     printf("PSNR %.2f dB, max err %d, differing px %lu\n", p, mx, (unsigned long)nd);
-    return p >= atof(argv[3]) ? 0 : 1;
+    return p >= atof(argv[3]) && mx <= atoi(argv[4]) ? 0 : 1;
 }
 EOF
 if (cd "$work" && $CC -O2 -w vp_psnr.c -o vp_psnr -lm) > "$work/tools.log" 2>&1
@@ -300,13 +307,13 @@ render() {
         return
     fi
     if xrun brainsmall.ppm "$@"; then
-        res=$("$work/vp_psnr" "$work/brainsmall.ppm" "$refimg" $MIN_PSNR)
+        res=$("$work/vp_psnr" "$work/brainsmall.ppm" "$refimg" $MIN_PSNR $MAX_ERR)
         prc=$?
         echo "# $res"
         if [ $prc -eq 0 ]; then
-            ok "$desc: PSNR >= $MIN_PSNR dB vs rendervolume-classified.pgm"
+            ok "$desc: PSNR >= $MIN_PSNR dB, max error <= $MAX_ERR vs rendervolume-classified.pgm"
         else
-            notok "$desc: $res vs rendervolume-classified.pgm (need >= $MIN_PSNR dB)"
+            notok "$desc: $res vs rendervolume-classified.pgm (need >= $MIN_PSNR dB, max error <= $MAX_ERR)"
         fi
         mv "$work/brainsmall.ppm" "$work/brainsmall_$n.ppm"
     else

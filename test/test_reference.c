@@ -5,11 +5,12 @@
  *
  *  - mono: for opacity0.2-angle1.0 and opacity1.0-angle1.0, every yaw in
  *    {0,30,45,60,90,130,200,300}, one test per (folder, yaw): PSNR against
- *    mono_Y.pgm must be >= 40 dB over the full 256x256 image;
+ *    mono_Y.pgm must be >= MIN_PSNR over the full 256x256 image and no
+ *    byte may be more than MAX_ERR off;
  *  - stereo: for every angle folder (including opacity1.0-angle2.0), one
  *    test looping over the yaws: VIEW = Ry(+A/2) against left_Y.pgm and
  *    VIEW = Ry(-A/2) against right_Y.pgm, each rendered with
- *    vpRenderClassifiedVolume, >= 40 dB.  Because the eyes differ from
+ *    vpRenderClassifiedVolume, the same bars.  Because the eyes differ from
  *    each other and from mono by only 26..48 dB, each eye must also be
  *    closer to its own reference than to the other eye's and to mono (this
  *    catches swapped eyes and an ignored VIEW matrix).
@@ -35,8 +36,17 @@
 #include "volpack.h"
 #include "testutil.h"
 
+/* The bars.  Measured (the "#" lines of make check
+ * TESTS=test/test_reference, test/test_reference.log): the worst of the
+ * 64 images is opacity1.0-angle1.0/mono_0.pgm, 61.90 dB with a largest
+ * error of 3 levels (2627 pixels differ); every other image is at 64.9 dB
+ * or above with errors of at most 1.  MIN_PSNR is 1 dB below the worst, MAX_ERR the
+ * largest error measured. */
 #ifndef MIN_PSNR
-#define MIN_PSNR 40.0   /* dB, over the full image */
+#define MIN_PSNR 60.9   /* dB, over the full image */
+#endif
+#ifndef MAX_ERR
+#define MAX_ERR 3       /* levels, the largest byte error */
 #endif
 #define NPIX ((size_t)TU_IMAGE_SIZE * TU_IMAGE_SIZE)
 
@@ -252,9 +262,12 @@ static void test_mono(void **state)
     snprintf(label, sizeof(label), "%s/%s", c->folder, name);
     psnr = report(label, b->image, ref.pix);
     keep_image(c->folder, name, b->image, ref.pix);
-    tu_image_free(&ref);
     if (!(psnr >= MIN_PSNR))
-        fail_msg("%s: PSNR %.2f dB < %.0f dB", label, psnr, MIN_PSNR);
+        fail_msg("%s: PSNR %.2f dB < %.1f dB", label, psnr, MIN_PSNR);
+    if (tu_max_abs_error(b->image, ref.pix, NPIX) > MAX_ERR)
+        fail_msg("%s: max error %d > %d", label,
+                 tu_max_abs_error(b->image, ref.pix, NPIX), MAX_ERR);
+    tu_image_free(&ref);
 }
 
 /* ---- stereo ---- */
@@ -294,7 +307,11 @@ static void test_stereo(void **state)
             keep_image(folder, name[eye], b->image, ref[eye].pix);
             checked++;
             if (!(psnr >= MIN_PSNR)) {
-                printf("#   FAIL: below %.0f dB\n", MIN_PSNR);
+                printf("#   FAIL: below %.1f dB\n", MIN_PSNR);
+                failures++;
+            } else if (tu_max_abs_error(b->image, ref[eye].pix, NPIX) >
+                       MAX_ERR) {
+                printf("#   FAIL: max error above %d\n", MAX_ERR);
                 failures++;
             } else if (!(psnr > p_other) || !(psnr > p_mono)) {
                 printf("#   FAIL: closer to the %s reference than to its "
