@@ -23,9 +23,14 @@ static tu_brain *brain;
 static char brain_failure[4608];
 static unsigned char L[N], R[N], M[N], L2[N], R2[N];
 
+/* Each test that renders brainsmall gets a context of its own (O 1.0),
+ * made before it and destroyed after it, so that no test sees what
+ * another left in it and the tests pass alone and in any order. */
 static int setup(void **state)
 {
     (void)state;
+    brain = NULL;
+    brain_failure[0] = '\0';
     if (tu_brain_create(1.0, NULL, &brain) != VP_OK) {
         snprintf(brain_failure, sizeof brain_failure, "%s",
                  tu_brain_failure());
@@ -39,6 +44,7 @@ static int teardown(void **state)
 {
     (void)state;
     tu_brain_free(brain);
+    brain = NULL;
     return 0;
 }
 
@@ -109,14 +115,51 @@ static void test_exact_eyes_bit_identical(void **state)
         assert_memory_equal(L, L2, N);
         assert_memory_equal(R, R2, N);
         for (r = 0; r < NREPROJ; r++) {
-            int pol;
             stereo(VP_STEREO_LEFT_EYE, reprojs[r], a);
-            assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
-                             VP_OK);
-            if (pol == VP_STEREO_SHARED_AXIS || yaws[y] != 45)
-                assert_memory_equal(L, L2, N);
+            assert_memory_equal(L, L2, N);
         }
     }
+}
+
+/* LINEAR in both re-projecting modes gives SEPARATE's pair (sl, sr) */
+static void expect_linear_exact(double angle, const unsigned char *sl,
+                                const unsigned char *sr)
+{
+    stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR, angle);
+    assert_memory_equal(L, sl, N);
+    assert_memory_equal(R, sr, N);
+    stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR, angle);
+    assert_memory_equal(L, sl, N);
+    assert_memory_equal(R, sr, N);
+}
+
+/* The object axis most nearly along the viewing direction of the eye
+ * VIEW = Ry(view_yaw) with the current MODEL (the largest component of
+ * the third row of VIEW MODEL), from the matrices alone; VIEW is left at
+ * identity. */
+static int principal_axis(double view_yaw)
+{
+    vpMatrix4 model, view;
+    double d[3];
+    int a, best = 0;
+    assert_int_equal(tu_brain_set_view(brain, view_yaw), VP_OK);
+    assert_int_equal(vpGetMatrix(brain->vpc, VP_MODEL, model), VP_OK);
+    assert_int_equal(vpGetMatrix(brain->vpc, VP_VIEW, view), VP_OK);
+    assert_int_equal(tu_brain_set_view(brain, 0.0), VP_OK);
+    for (a = 0; a < 3; a++)
+        d[a] = fabs(view[2][0] * model[0][a] + view[2][1] * model[1][a] +
+                    view[2][2] * model[2][a]);
+    for (a = 1; a < 3; a++)
+        if (d[a] > d[best])
+            best = a;
+    return best;
+}
+
+/* Whether vpRenderStereo at this angle must re-project (the two eyes
+ * look along one principal axis) rather than fall back. */
+static int eyes_share_axis(double angle)
+{
+    return principal_axis(angle / 2) == principal_axis(-angle / 2);
 }
 
 /*
@@ -147,21 +190,19 @@ static void quality_pass(double opacity, double bar_nearest,
     double worst_s = INFINITY, worst_ms = INFINITY, worst_sgain = INFINITY;
     double worst_msgain = INFINITY, worst_sbal_axis = 0;
     double worst_sbal = 0;
+    int measured = 0, expected = 0;
     for (y = 0; y < NYAWS; y++) {
         double pn, pml, pmr, pcopy, cost, ps, psml, psmr;
-        int lc, rc, pol;
+        int lc, rc, pol, shared;
         assert_int_equal(tu_brain_set_model(brain, yaws[y]), VP_OK);
+        shared = eyes_share_axis(1.0);
+        expected += shared;
         stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1.0);
         memcpy(L2, L, N);
         memcpy(R2, R, N);
         pcopy = tu_psnr(L2, R2, N);
 
-        stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_LINEAR, 1.0);
-        assert_memory_equal(L, L2, N);
-        assert_memory_equal(R, R2, N);
-        stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR, 1.0);
-        assert_memory_equal(L, L2, N);
-        assert_memory_equal(R, R2, N);
+        expect_linear_exact(1.0, L2, R2);
 
         stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST, 1.0);
         assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
@@ -186,8 +227,15 @@ static void quality_pass(double opacity, double bar_nearest,
                       opacity, yaws[y], pcopy, pn, pml, pmr, ps, psml, psmr,
                       lc, rc,
                       pol == VP_STEREO_FELL_BACK ? " (fell back)" : "");
+        /* the views whose eyes share a principal axis are re-projected
+         * and measured; the others are two exact renders (checked equal
+         * to SEPARATE's above) */
+        if (pol != (shared ? VP_STEREO_SHARED_AXIS : VP_STEREO_FELL_BACK))
+            fail_msg("O %.1f yaw %d: axis policy %d, the eyes %s one axis",
+                     opacity, yaws[y], pol, shared ? "share" : "do not share");
         if (pol == VP_STEREO_FELL_BACK)
-            continue;           /* two exact renders: nothing to measure */
+            continue;
+        measured++;
         if (ps < worst_s) worst_s = ps;
         if (psml < worst_ms) worst_ms = psml;
         if (psmr < worst_ms) worst_ms = psmr;
@@ -221,6 +269,10 @@ static void quality_pass(double opacity, double bar_nearest,
                   "%.2f dB (axis-aligned %.2f)\n", opacity, worst_s,
                   worst_ms, worst_sgain, worst_msgain, worst_sbal,
                   worst_sbal_axis);
+    print_message("# O %.1f: %d of %d views measured (%d expected)\n",
+                  opacity, measured, NYAWS, expected);
+    assert_int_equal(measured, expected);
+    assert_true(measured >= NYAWS - 1);
     assert_true(worst_n >= bar_nearest);
     assert_true(worst_m >= bar_mnear);
     assert_true(worst_s >= bar_sub);
@@ -332,10 +384,12 @@ static void test_quality_against_separate(void **state)
 
 static void test_quality_translucent(void **state)
 {
-    tu_brain *opaque = brain;
     (void)state;
     NEED_BRAIN();
-    assert_int_equal(tu_brain_create(0.2, NULL, &brain), VP_OK);
+    /* this test's context is the O 0.2 one (teardown frees it) */
+    tu_brain_free(brain);
+    brain = NULL;
+    TU_BRAIN_OR_FAIL(0.2, &brain);
     /* measured: nearest 43.08, middle 44.75 dB worst; middle imbalance
      * 0.46 dB off-axis, 0.22 dB at yaws 0 and 90; subpixel 44.00, middle
      * 47.23 dB worst, the middle eye's imbalance 0.70 dB off-axis, 0.92
@@ -344,8 +398,6 @@ static void test_quality_translucent(void **state)
      * against 45.99), every other eye 0.6-5.4 dB above (the middle eye's
      * at least 1.14 dB) */
     quality_pass(0.2, 42.5, 44.5, 1.0, 0.15, 43.5, 47.0, -0.5, 1.0);
-    tu_brain_free(brain);
-    brain = opaque;
 }
 
 /* At 2 degrees the offsets span several pixels and re-projection is
@@ -533,10 +585,59 @@ static void test_grey_kernels_match_rgb(void **state)
     tu_brain_free(t);
 }
 
+/* vpRenderStereo into L and R pre-filled with fl and fr */
+static void stereo_fill(int mode, int reproj, double angle, int fl, int fr)
+{
+    vpContext *vpc = brain->vpc;
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, mode), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, reproj), VP_OK);
+    assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, angle), VP_OK);
+    memset(L, fl, N);
+    memset(R, fr, N);
+    assert_int_equal(vpRenderStereo(vpc, L, R), VP_OK);
+}
+
+/* Every pixel of both eyes is written: the images rendered into buffers
+ * filled with 0xA5 / 0x5A and with 0x00 / 0xFF are the same (a pixel
+ * left at its fill value differs).  Where the exact eye (SEPARATE's sl,
+ * sr) shows something and the re-projected one is 0, the pixel must be
+ * a faint one (*gaps counts them, *gap_max is the brightest exact value
+ * among them): nearest and sub-pixel re-projection move samples by up to
+ * half a pixel, so a silhouette's faint fringe can move off a pixel, but
+ * no part of the object may be missing. */
+static void expect_all_written(int mode, int reproj, double angle,
+                               const unsigned char *sl,
+                               const unsigned char *sr, size_t *gaps,
+                               int *gap_max, const char *what)
+{
+    static unsigned char l1[N], r1[N];
+    size_t i;
+    stereo_fill(mode, reproj, angle, 0xA5, 0x5A);
+    memcpy(l1, L, N);
+    memcpy(r1, R, N);
+    stereo_fill(mode, reproj, angle, 0x00, 0xFF);
+    if (memcmp(l1, L, N) != 0 || memcmp(r1, R, N) != 0)
+        fail_msg("%s mode %d reproj %d angle %g: left %zu right %zu pixels "
+                 "not written", what, mode, reproj, angle,
+                 tu_count_diff(l1, L, N), tu_count_diff(r1, R, N));
+    for (i = 0; i < N; i++) {
+        if (sl[i] != 0 && L[i] == 0) {
+            ++*gaps;
+            if (sl[i] > *gap_max) *gap_max = sl[i];
+        }
+        if (sr[i] != 0 && R[i] == 0) {
+            ++*gaps;
+            if (sr[i] > *gap_max) *gap_max = sr[i];
+        }
+    }
+}
+
 /* Extremes: the largest angle, a tiny one, full opacity. */
 static void test_extremes(void **state)
 {
-    int m, r, y;
+    static unsigned char SL[N], SR[N];
+    int m, r, y, gap_max = 0;
+    size_t gaps = 0;
     double maxa;
     (void)state;
     NEED_BRAIN();
@@ -553,24 +654,69 @@ static void test_extremes(void **state)
                 stereo(modes[m], reprojs[r], 1e-6);
                 assert_true(tu_psnr(L, L2, N) >= 60.0);
                 assert_true(tu_psnr(R, R2, N) >= 60.0);
-                /* at the largest angle the eyes really differ, and every
-                 * pixel was written */
+                /* at the largest angle the eyes really differ */
                 stereo(modes[m], reprojs[r], maxa);
                 assert_true(tu_psnr(L, R, N) < 30.0);
                 assert_true(tu_count_diff(L, L2, N) > 0);
             }
+        /* every pixel written, at 1 degree and at the largest angle */
+        for (r = 0; r < 2; r++) {
+            const double a = r ? maxa : 1.0;
+            int k;
+            stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, a);
+            memcpy(SL, L, N);
+            memcpy(SR, R, N);
+            for (m = 1; m < 3; m++)
+                for (k = 0; k < NREPROJ; k++)
+                    expect_all_written(modes[m], reprojs[k], a, SL, SR,
+                                       &gaps, &gap_max,
+                                       "VP_MAX_RAY_OPACITY 0.95");
+        }
     }
+    print_message("# pixels blank in a re-projected eye, not in the exact "
+                  "one: %zu, the brightest %d\n", gaps, gap_max);
     /* opacity 1.0 voxels with VP_MAX_RAY_OPACITY 1.0 */
     assert_int_equal(vpSetd(brain->vpc, VP_MAX_RAY_OPACITY, 1.0), VP_OK);
     assert_int_equal(tu_brain_set_model(brain, 30), VP_OK);
     stereo(VP_STEREO_LEFT_EYE, VP_REPROJECT_NEAREST, 0.0);
     mono_eye(0.0, M);
     assert_memory_equal(R, M, N);
-    stereo(VP_STEREO_MIDDLE_EYE, VP_REPROJECT_LINEAR, 2.0);
-    memcpy(L2, L, N);
     stereo(VP_STEREO_SEPARATE, VP_REPROJECT_LINEAR, 2.0);
-    assert_memory_equal(L, L2, N);
+    memcpy(SL, L, N);
+    memcpy(SR, R, N);
+    expect_linear_exact(2.0, SL, SR);
+    mono_eye(1.0, M);
+    for (r = 0; r < NREPROJ; r++) {
+        stereo(VP_STEREO_LEFT_EYE, reprojs[r], 2.0);
+        assert_memory_equal(L, M, N);
+        for (m = 1; m < 3; m++)
+            expect_all_written(modes[m], reprojs[r], 2.0, SL, SR, &gaps,
+                               &gap_max, "VP_MAX_RAY_OPACITY 1.0");
+    }
+    print_message("# and with VP_MAX_RAY_OPACITY 1.0: %zu, the brightest "
+                  "%d\n", gaps, gap_max);
+    /* Measured (these "#" lines, make check TESTS=test/test_stereo): at
+     * most 26 of 255 in the exact eye, at silhouettes; the bar is that
+     * maximum */
+    assert_true(gap_max <= 26);
+    /* yaw 45: the eyes look along different axes, every mode falls back
+     * to two exact renders, which are SEPARATE's images */
     assert_int_equal(vpSetd(brain->vpc, VP_MAX_RAY_OPACITY, 0.95), VP_OK);
+    assert_int_equal(tu_brain_set_model(brain, 45), VP_OK);
+    assert_false(eyes_share_axis(1.0));
+    stereo(VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, 1.0);
+    memcpy(SL, L, N);
+    memcpy(SR, R, N);
+    for (m = 1; m < 3; m++)
+        for (r = 0; r < NREPROJ; r++) {
+            int pol;
+            stereo(modes[m], reprojs[r], 1.0);
+            assert_int_equal(vpGeti(brain->vpc, VP_STEREO_AXIS_POLICY, &pol),
+                             VP_OK);
+            assert_int_equal(pol, VP_STEREO_FELL_BACK);
+            assert_memory_equal(L, SL, N);
+            assert_memory_equal(R, SR, N);
+        }
 }
 
 /*
@@ -792,23 +938,25 @@ static void test_bad_input(void **state)
     vpDestroyContext(vpc);
 }
 
+#define BRAIN_TEST(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_zero_opacity_samples),
+        BRAIN_TEST(test_zero_opacity_samples),
         cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_angle_zero_identical),
-        cmocka_unit_test(test_exact_eyes_bit_identical),
-        cmocka_unit_test(test_threads_bit_identical),
-        cmocka_unit_test(test_threads_warp_timers),
-        cmocka_unit_test(test_quality_against_separate),
-        cmocka_unit_test(test_quality_translucent),
-        cmocka_unit_test(test_reprojection_beats_copy),
-        cmocka_unit_test(test_extremes),
-        cmocka_unit_test(test_subpixel_rgb),
-        cmocka_unit_test(test_grey_kernels_match_rgb),
+        BRAIN_TEST(test_angle_zero_identical),
+        BRAIN_TEST(test_exact_eyes_bit_identical),
+        BRAIN_TEST(test_threads_bit_identical),
+        BRAIN_TEST(test_threads_warp_timers),
+        BRAIN_TEST(test_quality_against_separate),
+        BRAIN_TEST(test_quality_translucent),
+        BRAIN_TEST(test_reprojection_beats_copy),
+        BRAIN_TEST(test_extremes),
+        BRAIN_TEST(test_subpixel_rgb),
+        BRAIN_TEST(test_grey_kernels_match_rgb),
         cmocka_unit_test(test_random_views_exact),
         cmocka_unit_test(test_random_views_exact_rgb),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, NULL, NULL);
 }
