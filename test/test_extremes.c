@@ -240,12 +240,73 @@ static void test_largest_dims(void **state)
     }
 }
 
-/* 1x1 images, very wide and very tall ones, every pixel type. */
+/* vpRenderStereo into l and r (n bytes each) pre-filled with fl and fr */
+static void stereo_into(vpContext *vpc, int mode, int reproj,
+                        unsigned char *l, unsigned char *r, size_t n, int fl,
+                        int fr)
+{
+    assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, mode), VP_OK);
+    assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION, reproj), VP_OK);
+    memset(l, fl, n);
+    memset(r, fr, n);
+    assert_int_equal(vpRenderStereo(vpc, l, r), VP_OK);
+}
+
+/* The stereo pair of an image shape against separate renders (angle 4,
+ * the model turned 20 degrees about y so that the eyes differ): LINEAR
+ * in both modes is SEPARATE's pair byte for byte, the left eye of
+ * VP_STEREO_LEFT_EYE is a mono render of VIEW = Ry(+2) by every method,
+ * and the nearest and sub-pixel eyes write every pixel (the same images
+ * whatever the buffers held). */
+static void shape_stereo(vol *v)
+{
+    static const int reprojs[] = { VP_REPROJECT_NEAREST, VP_REPROJECT_LINEAR,
+                                   VP_REPROJECT_SUBPIXEL };
+    const size_t n = img_bytes(v);
+    unsigned char *sl = malloc(n), *sr = malloc(n), *l = malloc(n),
+                  *r = malloc(n), *l2 = malloc(n), *r2 = malloc(n),
+                  *mono = malloc(n);
+    int k, m;
+    assert_true(sl && sr && l && r && l2 && r2 && mono);
+    set_model(v->vpc, VP_Y_AXIS, 20);
+    assert_int_equal(vpSetd(v->vpc, VP_STEREO_ANGLE, 4.0), VP_OK);
+    assert_int_equal(vpCurrentMatrix(v->vpc, VP_VIEW), VP_OK);
+    assert_int_equal(vpIdentityMatrix(v->vpc), VP_OK);
+    assert_int_equal(vpRotate(v->vpc, VP_Y_AXIS, 2.0), VP_OK);
+    assert_int_equal(vpRenderClassifiedVolume(v->vpc), VP_OK);
+    memcpy(mono, v->img, n);
+    assert_int_equal(vpIdentityMatrix(v->vpc), VP_OK);
+    assert_int_equal(vpCurrentMatrix(v->vpc, VP_MODEL), VP_OK);
+    stereo_into(v->vpc, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, sl, sr, n,
+                0xA5, 0x5A);
+    assert_memory_equal(sl, mono, n);
+    for (m = 0; m < 2; m++) {
+        const int mode = m ? VP_STEREO_MIDDLE_EYE : VP_STEREO_LEFT_EYE;
+        for (k = 0; k < 3; k++) {
+            stereo_into(v->vpc, mode, reprojs[k], l, r, n, 0xA5, 0x5A);
+            if (reprojs[k] == VP_REPROJECT_LINEAR) {
+                assert_memory_equal(l, sl, n);
+                assert_memory_equal(r, sr, n);
+            }
+            if (mode == VP_STEREO_LEFT_EYE)
+                assert_memory_equal(l, mono, n);
+            stereo_into(v->vpc, mode, reprojs[k], l2, r2, n, 0x00, 0xFF);
+            if (memcmp(l, l2, n) != 0 || memcmp(r, r2, n) != 0)
+                fail_msg("%dx%d mode %d reproj %d: pixels not written",
+                         v->iw, v->ih, mode, reprojs[k]);
+        }
+    }
+    free(sl); free(sr); free(l); free(r); free(l2); free(r2); free(mono);
+}
+
+/* 1x1 images, very wide and very tall ones (up to the largest accepted,
+ * 32767), odd sizes, every grey pixel type; the stereo pair of each
+ * against separate renders (shape_stereo). */
 static void test_image_shapes(void **state)
 {
     static const int shapes[][2] = {
         { 1, 1 }, { 2, 1 }, { 1, 2 }, { 4096, 1 }, { 1, 4096 }, { 32767, 1 },
-        { 1, 32767 }, { 3000, 7 },
+        { 1, 32767 }, { 3000, 7 }, { 17, 33 }, { 255, 1 }, { 1, 255 },
     };
     static const int types[] = { VP_ALPHA, VP_LUMINANCE, VP_LUMINANCEA };
     vol v;
@@ -278,6 +339,7 @@ static void test_image_shapes(void **state)
             assert_int_equal(vpRenderStereo(v.vpc, l, r), VP_OK);
             free(l);
             free(r);
+            shape_stereo(&v);
             extremes++;
         }
     vol_free(&v);
@@ -682,6 +744,27 @@ static void test_stereo_angles(void **state)
     assert_int_equal(vpRenderStereo(v.vpc, l, r), VP_OK);
     assert_int_equal(vpGeti(v.vpc, VP_STEREO_AXIS_POLICY, &q), VP_OK);
     assert_int_equal(q, VP_STEREO_FELL_BACK);
+    /* and the images are SEPARATE's, in every mode and re-projection */
+    {
+        static const int reprojs[] = { VP_REPROJECT_NEAREST,
+                                       VP_REPROJECT_LINEAR,
+                                       VP_REPROJECT_SUBPIXEL };
+        static unsigned char sl[48 * 48], sr[48 * 48];
+        size_t k;
+        stereo_into(v.vpc, VP_STEREO_SEPARATE, VP_REPROJECT_NEAREST, sl, sr,
+                    sizeof(sl), 0xA5, 0x5A);
+        assert_true(count_nonzero(sl, sizeof(sl)) > 100);
+        for (m = 1; m < 3; m++)
+            for (k = 0; k < 3; k++) {
+                stereo_into(v.vpc, modes[m], reprojs[k], l, r, sizeof(l),
+                            0x00, 0xFF);
+                assert_int_equal(vpGeti(v.vpc, VP_STEREO_AXIS_POLICY, &q),
+                                 VP_OK);
+                assert_int_equal(q, VP_STEREO_FELL_BACK);
+                assert_memory_equal(l, sl, sizeof(l));
+                assert_memory_equal(r, sr, sizeof(r));
+            }
+    }
     extremes++;
     vol_free(&v);
 }
