@@ -209,7 +209,7 @@ VP_UNIT_TESTS = \
 	test/test_nomem
 check_PROGRAMS += $(VP_UNIT_TESTS)
 TESTS += $(VP_UNIT_TESTS) test/test_examples.sh test/test_amide.sh \
-	test/test_vpstereo.sh
+	test/test_vpstereo.sh test/test_order.sh
 
 test_test_context_SOURCES = test/test_context.c
 test_test_context_LDADD = $(VP_TEST_LIBS)
@@ -301,7 +301,7 @@ endif
 endif
 EXTRA_DIST += doc/raycast.md
 EXTRA_DIST += test/cmocka-tap.sh test/test_examples.sh test/test_amide.sh \
-	test/test_vpstereo.sh \
+	test/test_vpstereo.sh test/test_order.sh \
 	test/fuzz test/cmocka-filter.c
 
 # ---------------------------------------------------------------------------
@@ -369,6 +369,18 @@ VP_HAVE_OIIO = yes
 else
 VP_HAVE_OIIO = no
 endif
+
+# "make check-order": every CMocka test program with its tests in reverse
+# order (test/test_order.sh; "make check" does so for test_stereo only).
+VP_ORDER_LIST = $(VP_UNIT_TESTS)
+if HAVE_OIIO
+VP_ORDER_LIST += test/test_vp_image
+endif
+check-order: $(check_PROGRAMS) $(check_DATA)
+	@$(AM_TESTS_ENVIRONMENT) VP_ORDER_TESTS='$(VP_ORDER_LIST)'; \
+	export VP_ORDER_TESTS; $(SHELL) $(srcdir)/test/test_order.sh | \
+	  tee test-order.log; ! grep -q '^not ok' test-order.log
+CLEANFILES += test-order.log
 
 # "make check-valgrind": the tests under memcheck (definite leaks only: OIIO
 # and its dependencies leave "possibly lost" blocks at exit).
@@ -450,4 +462,4 @@ dist-hook:
 
 EXTRA_DIST += README.md autogen.sh
 
-.PHONY: bench demo check-api check-skips check-valgrind
+.PHONY: bench demo check-api check-skips check-valgrind check-order

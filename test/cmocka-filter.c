@@ -10,6 +10,12 @@
  * has cmocka_set_test_filter, but only for one pattern, set by the
  * program itself, and no environment variable for it.
  *
+ *   VP_TEST_ORDER=reverse
+ *
+ * runs the tests (those the filter keeps) last first, to show that no
+ * test depends on what an earlier one left behind (test/test_order.sh,
+ * "make check-order").  Any other value, or none, keeps the order.
+ *
  * Build: cc -shared -fPIC -o cmocka-filter.so test/cmocka-filter.c */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -69,14 +75,17 @@ int _cmocka_run_group_tests(const char *group_name,
     /* libtool wrappers run lt-NAME */
     if (strncmp(prog, "lt-", 3) == 0)
         prog += 3;
-    if (filter == NULL || *filter == '\0')
+    const char *order = getenv("VP_TEST_ORDER");
+    const int reverse = order != NULL && strcmp(order, "reverse") == 0;
+
+    if ((filter == NULL || *filter == '\0') && !reverse)
         return real(group_name, tests, num_tests, group_setup,
                     group_teardown);
     keep = malloc((num_tests ? num_tests : 1) * sizeof *keep);
     if (keep == NULL)
         return 1;
     for (i = 0; i < num_tests; i++) {
-        const char *w = filter;
+        const char *w = filter != NULL ? filter : "";
         int hit = 0;
         while (*w != '\0' && !hit) {
             size_t len = strcspn(w, " \t\n");
@@ -88,10 +97,17 @@ int _cmocka_run_group_tests(const char *group_name,
         if (hit)
             keep[n++] = tests[i];
     }
-    if (!named)
-        rc = real(group_name, tests, num_tests, group_setup, group_teardown);
-    else
-        rc = real(group_name, keep, n, group_setup, group_teardown);
+    if (!named) {
+        memcpy(keep, tests, num_tests * sizeof *keep);
+        n = num_tests;
+    }
+    if (reverse)
+        for (i = 0; i < n / 2; i++) {
+            struct CMUnitTest t = keep[i];
+            keep[i] = keep[n - 1 - i];
+            keep[n - 1 - i] = t;
+        }
+    rc = real(group_name, keep, n, group_setup, group_teardown);
     free(keep);
     return rc;
 }
