@@ -1510,10 +1510,26 @@ static void test_corrupt_rv(void **state)
     RV_BAD(11 + 3 + 2, 4);              /* field 2 offset past the voxel */
     RV_BAD(11 + 6, 0x80000000u);        /* field max */
 #undef RV_BAD
+#define RV_STRIDE(zstride) do {                                           \
+        memcpy(bad, file, len);                                           \
+        wr32(bad, 40, (uint32_t)(zstride));                               \
+        load_bad(dst.vpc, vpLoadRawVolume, bad, len, VPERROR_BAD_FILE);   \
+    } while (0)
     /* the last voxel past the end of the block */
     memcpy(bad, file, len);
     wr32(bad, 40, 48);
     load_bad(dst.vpc, vpLoadRawVolume, bad, len, VPERROR_BAD_FILE);
+    {
+        /* 3x2x2 voxels of bpv bytes fill the block exactly with the
+         * strides bpv, 3 bpv, 6 bpv: a z stride one voxel longer puts
+         * the last voxel just past the block's end, one byte longer
+         * makes it overhang the end by a byte; both are refused */
+        const uint32_t bpv = rd32(file, 16);
+        assert_int_equal(rd32(file, 40), 6 * bpv);
+        RV_STRIDE(7 * bpv);
+        RV_STRIDE(6 * bpv + 1);
+    }
+#undef RV_STRIDE
     free(bad);
     free(file);
     vol_free(&src);
