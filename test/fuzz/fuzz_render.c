@@ -7,6 +7,22 @@
  * renderer, extraction and the intermediate image.  Every call must
  * return a valid code and leave the context consistent (checked by the
  * sanitizers, which also see every read or write out of bounds).
+ *
+ * Before the fuzzed renders, differential oracles (fz_oracles) compare
+ * images that must be byte for byte the same, on the scene as set up,
+ * with the renderer vpRenderStereo was given (shear-warp or ray cast):
+ *  - angle 0: both eyes of every mode (and re-projection or ray-cast
+ *    method) equal the mono render;
+ *  - at the fuzzed angle: the left eye of VP_STEREO_LEFT_EYE (every
+ *    re-projection or method) and of VP_STEREO_SEPARATE equal a mono
+ *    render with VIEW = Ry(+a/2) VIEW, the right eye of SEPARATE one with
+ *    Ry(-a/2) VIEW; shear-warp VP_REPROJECT_LINEAR (left and middle eye)
+ *    equals SEPARATE in both images;
+ *  - every image above, rendered again on 2 or 3 threads, equals the one
+ *    rendered on 1.
+ * They are compiled in with FZ_ORACLES (build.sh defines it); a program
+ * that includes this file (test/test_corpus.c) gets them by defining it
+ * first.
  */
 /* first: it defines _GNU_SOURCE (memfd_create) before any system header */
 #include "fuzz_common.h"
@@ -54,6 +70,218 @@ static float fz_table_value(fz_in *in)
         return special[k];
     return (float)k / 255.0f;
 }
+
+/* ---- differential oracles ---- */
+#ifdef FZ_ORACLES
+
+typedef struct {
+    unsigned char *img;         /* the vpSetImage buffer */
+    int iw, ih, scan, bpp;
+    size_t n;                   /* scan * ih */
+    int raycast;                /* vpRenderStereo ray casts */
+    int mode, rep;              /* of the last pair, for the messages */
+    unsigned char *buf[7];      /* mono, separate L/R, pair L/R, threaded L/R */
+} fz_oracle;
+
+/* The visible bytes of two images are the same (the padding at the end
+ * of each scanline is not compared). */
+static int fz_same(const fz_oracle *o, const unsigned char *a,
+                   const unsigned char *b)
+{
+    for (int y = 0; y < o->ih; y++)
+        if (memcmp(a + (size_t)y * o->scan, b + (size_t)y * o->scan,
+                   (size_t)o->iw * o->bpp) != 0)
+            return 0;
+    return 1;
+}
+
+/* what, with the mode and re-projection (or method) the oracle ran */
+static void fz_oracle_fail(const char *what, int mode, int rep)
+{
+    static char msg[256];
+    if (mode == 0) {            /* a mono render */
+        FZ_FAIL(what);
+        return;
+    }
+    snprintf(msg, sizeof(msg), "%s (VP_STEREO_MODE %d, %s %d)", what, mode,
+             rep >= VP_RAYCAST_POINT ? "VP_RAYCAST_METHOD"
+                                     : "VP_STEREO_REPROJECTION", rep);
+    FZ_FAIL(msg);
+}
+
+#define FZ_SAME(o, a, b, what)                                             \
+    do {                                                                   \
+        if (!fz_same((o), (a), (b)))                                       \
+            fz_oracle_fail((what), (o)->mode, (o)->rep);                   \
+    } while (0)
+
+/* A mono render (the renderer vpRenderStereo uses) into out; 1 if VP_OK. */
+static int fz_mono(vpContext *vpc, fz_oracle *o, unsigned char *out)
+{
+    vpResult r;
+    memset(o->img, 0xA5, o->n);
+    r = o->raycast ? vpRenderRayCast(vpc) : vpRenderClassifiedVolume(vpc);
+    fz_result(vpc, r, "oracle: mono render");
+    if (r != VP_OK)
+        return 0;
+    memcpy(out, o->img, o->n);
+    return 1;
+}
+
+/* A stereo pair in mode and re-projection (shear-warp) or method (ray
+ * cast) rep on threads; 1 if VP_OK. */
+static int fz_pair(vpContext *vpc, fz_oracle *o, int mode, int rep,
+                   int threads, unsigned char *l, unsigned char *r)
+{
+    vpResult res;
+    o->mode = mode;
+    o->rep = rep;
+    if (vpSeti(vpc, VP_STEREO_MODE, mode) != VP_OK ||
+        vpSeti(vpc, o->raycast ? VP_RAYCAST_METHOD : VP_STEREO_REPROJECTION,
+               rep) != VP_OK ||
+        vpSeti(vpc, VP_NUM_THREADS, threads) != VP_OK) {
+        FZ_FAIL("oracle: a stereo option was refused");
+        (void)vpGetError(vpc);
+        return 0;
+    }
+    memset(l, 0xA5, o->n);
+    memset(r, 0xA5, o->n);
+    res = vpRenderStereo(vpc, l, r);
+    fz_result(vpc, res, "oracle: vpRenderStereo");
+    return res == VP_OK;
+}
+
+/* A mono render of the eye at Ry(degrees) VIEW into out; 1 if VP_OK.
+ * Ry is the matrix vpRotate builds and the product is vpMatrixMult4's,
+ * as vpRenderStereo makes them.  VIEW is restored. */
+static int fz_mono_eye(vpContext *vpc, fz_oracle *o, double degrees,
+                       vpMatrix4 view, unsigned char *out)
+{
+    vpMatrix4 ry, eye;
+    int ok = 0;
+    if (vpCurrentMatrix(vpc, VP_VIEW) != VP_OK ||
+        vpIdentityMatrix(vpc) != VP_OK ||
+        vpRotate(vpc, VP_Y_AXIS, degrees) != VP_OK ||
+        vpGetMatrix(vpc, VP_VIEW, ry) != VP_OK) {
+        FZ_FAIL("oracle: could not make Ry");
+        (void)vpGetError(vpc);
+    } else {
+        vpMatrixMult4(eye, ry, view);
+        /* a product that overflowed is refused: no oracle then */
+        if (vpSetMatrix(vpc, eye) == VP_OK)
+            ok = fz_mono(vpc, o, out);
+        else
+            (void)vpGetError(vpc);
+    }
+    if (vpSetMatrix(vpc, view) != VP_OK) {
+        FZ_FAIL("oracle: VIEW could not be restored");
+        (void)vpGetError(vpc);
+    }
+    return ok;
+}
+
+static void fz_oracles(vpContext *vpc, fz_oracle *o, int threads)
+{
+    static const int sw_reps[3] = { VP_REPROJECT_NEAREST, VP_REPROJECT_LINEAR,
+                                    VP_REPROJECT_SUBPIXEL };
+    static const int rc_reps[3] = { VP_RAYCAST_POINT, VP_RAYCAST_SEGMENT,
+                                    VP_RAYCAST_LINEAR };
+    const int *reps;
+    unsigned char *m = o->buf[0], *sl = o->buf[1], *sr = o->buf[2];
+    unsigned char *l = o->buf[3], *r = o->buf[4];
+    unsigned char *tl = o->buf[5], *tr = o->buf[6];
+    int mode0, rep0, threads0, cur0, renderer, have_sep = 0;
+    double angle;
+    vpMatrix4 view;
+
+    if (vpGeti(vpc, VP_STEREO_MODE, &mode0) != VP_OK ||
+        vpGeti(vpc, VP_STEREO_RENDERER, &renderer) != VP_OK ||
+        vpGeti(vpc, VP_NUM_THREADS, &threads0) != VP_OK ||
+        vpGeti(vpc, VP_CURRENT_MATRIX, &cur0) != VP_OK ||
+        vpGetd(vpc, VP_STEREO_ANGLE, &angle) != VP_OK ||
+        vpGetMatrix(vpc, VP_VIEW, view) != VP_OK) {
+        FZ_FAIL("oracle: an option could not be read");
+        (void)vpGetError(vpc);
+        return;
+    }
+    o->raycast = renderer == VP_RENDERER_RAYCAST;
+    reps = o->raycast ? rc_reps : sw_reps;
+    if (vpGeti(vpc, o->raycast ? VP_RAYCAST_METHOD : VP_STEREO_REPROJECTION,
+               &rep0) != VP_OK ||
+        vpSeti(vpc, VP_NUM_THREADS, 1) != VP_OK) {
+        FZ_FAIL("oracle: an option could not be read");
+        (void)vpGetError(vpc);
+        return;
+    }
+    if (!fz_mono(vpc, o, m))
+        goto restore;
+    /* the same on threads */
+    if (vpSeti(vpc, VP_NUM_THREADS, threads) == VP_OK && fz_mono(vpc, o, l))
+        FZ_SAME(o, l, m, "oracle: mono on threads differs from 1 thread");
+    (void)vpGetError(vpc);
+
+    /* angle 0: every mode is the mono render */
+    if (vpSetd(vpc, VP_STEREO_ANGLE, 0.0) != VP_OK) {
+        FZ_FAIL("oracle: angle 0 refused");
+        (void)vpGetError(vpc);
+        goto restore;
+    }
+    for (int k = 0; k < 7; k++) {
+        int mode = k == 0 ? VP_STEREO_SEPARATE
+                   : k <= 3 ? VP_STEREO_LEFT_EYE : VP_STEREO_MIDDLE_EYE;
+        int rep = reps[(k + 2) % 3];
+        if (!fz_pair(vpc, o, mode, rep, 1, l, r))
+            continue;
+        FZ_SAME(o, l, m, "oracle: angle 0: left eye differs from mono");
+        FZ_SAME(o, r, m, "oracle: angle 0: right eye differs from mono");
+    }
+    if (!(angle > 0.0))
+        goto restore;
+    if (vpSetd(vpc, VP_STEREO_ANGLE, angle) != VP_OK) {
+        FZ_FAIL("oracle: the fuzzed angle refused");
+        (void)vpGetError(vpc);
+        goto restore;
+    }
+    /* the eyes' own mono renders; SEPARATE is those two */
+    if (fz_pair(vpc, o, VP_STEREO_SEPARATE, reps[0], 1, sl, sr)) {
+        have_sep = 1;
+        if (fz_pair(vpc, o, VP_STEREO_SEPARATE, reps[0], threads, tl, tr)) {
+            FZ_SAME(o, tl, sl, "oracle: SEPARATE left on threads differs");
+            FZ_SAME(o, tr, sr, "oracle: SEPARATE right on threads differs");
+        }
+        if (fz_mono_eye(vpc, o, +angle / 2, view, m))
+            FZ_SAME(o, sl, m, "oracle: SEPARATE left differs from mono eye");
+        if (fz_mono_eye(vpc, o, -angle / 2, view, m))
+            FZ_SAME(o, sr, m, "oracle: SEPARATE right differs from mono eye");
+    }
+    for (int k = 1; k < 7; k++) {
+        int mode = k <= 3 ? VP_STEREO_LEFT_EYE : VP_STEREO_MIDDLE_EYE;
+        int rep = reps[(k - 1) % 3];
+        if (!fz_pair(vpc, o, mode, rep, 1, l, r))
+            continue;
+        if (have_sep && mode == VP_STEREO_LEFT_EYE)
+            FZ_SAME(o, l, sl, "oracle: LEFT_EYE's left eye differs from "
+                              "the mono render of that eye");
+        if (have_sep && !o->raycast && rep == VP_REPROJECT_LINEAR) {
+            FZ_SAME(o, l, sl, "oracle: LINEAR left differs from SEPARATE");
+            FZ_SAME(o, r, sr, "oracle: LINEAR right differs from SEPARATE");
+        }
+        if (fz_pair(vpc, o, mode, rep, threads, tl, tr)) {
+            FZ_SAME(o, tl, l, "oracle: left eye on threads differs");
+            FZ_SAME(o, tr, r, "oracle: right eye on threads differs");
+        }
+    }
+restore:
+    if (vpSetd(vpc, VP_STEREO_ANGLE, angle) != VP_OK ||
+        vpSeti(vpc, VP_STEREO_MODE, mode0) != VP_OK ||
+        vpSeti(vpc, o->raycast ? VP_RAYCAST_METHOD : VP_STEREO_REPROJECTION,
+               rep0) != VP_OK ||
+        vpSeti(vpc, VP_NUM_THREADS, threads0) != VP_OK ||
+        vpCurrentMatrix(vpc, cur0) != VP_OK)
+        FZ_FAIL("oracle: the options could not be restored");
+    (void)vpGetError(vpc);
+}
+#endif /* FZ_ORACLES */
 
 #define FZ_CALL(call)                                                      \
     do {                                                                   \
@@ -271,6 +499,20 @@ int FUZZ_NAME(const uint8_t *data, size_t size)
     if (img == NULL || left == NULL || right == NULL)
         goto out;
     FZ_CALL(vpSetImage(vpc, img, iw, ih, scan, pt));
+#ifdef FZ_ORACLES
+    /* the oracles, on 1 thread against 2 or 3 */
+    {
+        fz_oracle o = { img, iw, ih, scan, bpp, (size_t)scan * ih, 0, 0, 0,
+                        { 0 } };
+        int ok = 1;
+        for (int k = 0; k < 7; k++)
+            ok &= (o.buf[k] = malloc(o.n)) != NULL;
+        if (ok)
+            fz_oracles(vpc, &o, 2 + (int)(size & 1));
+        for (int k = 0; k < 7; k++)
+            free(o.buf[k]);
+    }
+#endif
     /* render */
     nv = fz_int(&in, 1, 4);
     for (i = 0; i < nv; i++) {
