@@ -6,7 +6,11 @@ ACLOCAL_AMFLAGS = -I m4
 AM_CPPFLAGS = -I$(top_srcdir)/include -I$(top_srcdir)/src $(CMOCKA_CFLAGS)
 # -ffp-contract=off: no fused multiply-add, so results are the same on every
 # architecture and with every -march (bit-exact tests, stereo == mono).
-AM_CFLAGS = -std=gnu11 -Wall -Wextra -ffp-contract=off
+# A user's CFLAGS come after AM_CFLAGS and could undo it: src/fp_contract.h,
+# included into every C file, sets it by pragma (configure also appends it
+# to CFLAGS, and check-fp-contract tests the compile line).
+AM_CFLAGS = -std=gnu11 -Wall -Wextra -ffp-contract=off \
+	-include $(top_srcdir)/src/fp_contract.h
 AM_CXXFLAGS = -Wall -Wextra $(OIIO_CFLAGS)
 
 bin_PROGRAMS =
@@ -28,6 +32,7 @@ noinst_LTLIBRARIES += libvolpack_core.la
 libvolpack_core_la_SOURCES = \
 	include/volpack.h \
 	src/vp_internal.h \
+	src/fp_contract.h \
 	src/context.c \
 	src/volume.c \
 	src/normals.c \
@@ -396,7 +401,30 @@ check-skips: check-TESTS check-api
 #    include/volpack.h;
 #  - the built libvolpack.so exports exactly those, has SONAME
 #    libvolpack.so.1 and needs only libm and libc.
-check-local: check-api check-skips
+check-local: check-api check-skips check-fp-contract
+
+# "make check" also checks that C files compiled as the library's are (the
+# same compile line, CFLAGS included) round a * b before adding c: with
+# a = 1 + 2^-27, b = 1 - 2^-27, c = -1, a * b rounds to 1 and the sum is 0;
+# a fused multiply-add gives -2^-54.  The bit-exact tests need the former.
+check-fp-contract:
+	@rm -f fp-contract-check$(EXEEXT); \
+	printf '%s\n' '#include <stdio.h>' \
+	  'volatile double a = 1.0 + 0x1p-27, b = 1.0 - 0x1p-27, c = -1.0;' \
+	  'double f(double x, double y, double z) { return x * y + z; }' \
+	  'int main(void) { double r = f(a, b, c); volatile double s = a * b; s += c;' \
+	  '  if (r != 0.0 || s != 0.0) { printf("%a %a\n", r, s); return 1; } return 0; }' \
+	  >fp-contract-check.c; \
+	if $(CC) $(DEFS) $(DEFAULT_INCLUDES) $(AM_CPPFLAGS) $(CPPFLAGS) \
+	     $(AM_CFLAGS) $(CFLAGS) $(LDFLAGS) -o fp-contract-check$(EXEEXT) \
+	     fp-contract-check.c $(LIBM) && ./fp-contract-check$(EXEEXT); then \
+	  echo "check-fp-contract: OK (no fused multiply-add with these CFLAGS)"; \
+	  rm -f fp-contract-check.c fp-contract-check$(EXEEXT); \
+	else \
+	  echo "check-fp-contract: the compiler fuses a * b + c with CFLAGS='$(CFLAGS)':" >&2; \
+	  echo "  the bit-exact tests need -ffp-contract=off (drop -ffp-contract=fast from CFLAGS)." >&2; \
+	  rm -f fp-contract-check.c fp-contract-check$(EXEEXT); exit 1; \
+	fi
 check-api: $(lib_LTLIBRARIES)
 	@set -e; fail=0; tmp=api-check.tmp; rm -rf $$tmp; mkdir $$tmp; \
 	$(SED) -n 's/^.*[^A-Za-z0-9_]\(vp[A-Za-z0-9_]*\) ANSI_ARGS.*$$/\1/p' \
@@ -450,4 +478,4 @@ dist-hook:
 
 EXTRA_DIST += README.md autogen.sh
 
-.PHONY: bench demo check-api check-skips check-valgrind
+.PHONY: bench demo check-api check-skips check-valgrind check-fp-contract

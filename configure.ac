@@ -16,6 +16,16 @@ AM_INIT_AUTOMAKE([1.16 foreign subdir-objects -Wall -Werror])
 AM_SILENT_RULES([yes])
 
 AC_PROG_CC
+dnl No fused multiply-add in the library (the bit-exact tests): after the
+dnl user's CFLAGS, so that none of them undoes it (src/fp_contract.h does
+dnl the same by pragma, for CFLAGS given to make).
+AC_MSG_CHECKING([whether $CC accepts -ffp-contract=off])
+vp_save_CFLAGS=$CFLAGS
+CFLAGS="$CFLAGS -ffp-contract=off"
+AC_COMPILE_IFELSE([AC_LANG_PROGRAM([], [])],
+  [AC_MSG_RESULT([yes])],
+  [AC_MSG_RESULT([no])
+   CFLAGS=$vp_save_CFLAGS])
 AC_PROG_CXX
 AC_PROG_AWK
 AC_PROG_SED
