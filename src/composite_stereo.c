@@ -913,6 +913,15 @@ sum_onto(const vpStereoTargets *st, vpEyeTarget *t, float *px,
     return 0;
 }
 
+/* Whether target pixel q of a row whose full-pixel bits are fullrow is
+ * full: its bit, set where a segment took it to the ray cutoff (as a
+ * render's link is set after the sample that gets there; its opacity
+ * alone would call an empty pixel full at a cutoff of 0). */
+static inline int sum_tfull(const uint64_t *fullrow, unsigned q)
+{
+    return (int)((fullrow[q >> 6] >> (q & 63)) & 1u);
+}
+
 /* Rendered pixel x of row r, target t, and the sample cc (colour, then
  * opacity at 3) it has just taken (fill: 1, the pixel reached the fill
  * hook's opacity) or that reached it while it was pending (fill: 0).
@@ -942,7 +951,7 @@ sum_event(vpStereoTargets *st, vpEyeTarget *t, int r, unsigned x,
     int c;
     if (tr >= 0 && tr < t->ib->height && q < TW) {  /* (unsigned q) */
         tp = t->ib->pix + ((size_t)tr * TW + q) * PS;
-        if (tp[CH] >= maxopf)
+        if (sum_tfull(t->full + (size_t)tr * t->fullw, q))
             tp = NULL;          /* full: takes nothing */
     }
     if (fill && !(xrow[x >> 6] & bit)) {
@@ -1058,8 +1067,8 @@ sum_events_body(vpStereoTargets *st, int r, int su, int n, const int CH,
                     for (c = 0; c < CH; c++)
                         col[c] = (px[c] - sg[c]) * inv;
                 }
-                if (ta < maxopf && a > 0.0f &&
-                    ta + a * (1.0f - ta) >= maxopf) {
+                if (!sum_tfull(t->full + (size_t)tr * t->fullw, q) &&
+                    a > 0.0f && ta + a * (1.0f - ta) >= maxopf) {
                     *xw |= bit;
                     for (c = 0; c <= CH; c++)
                         sg[c] = 0.0f;
@@ -1173,12 +1182,18 @@ sum_changed(const float *rp, const float *sp, int x0, uint64_t cand,
          * flush skips are random, and mispredicted the test cost more) */
         const int lo = vp_ctz64(cand) & ~1, hi = 63 - vp_clz64(cand);
         int i;
-        for (i = lo; i <= hi; i += 2) {
+        /* (a pair starting at hi would read a pixel past it, which can
+         * be past the image: that pixel is compared alone) */
+        const int pairs_end = (hi & 1) ? hi : hi - 1;
+        for (i = lo; i < pairs_end; i += 2) {
             const __m128 a = _mm_loadu_ps(rp + (size_t)(x0 + i) * 2);
             const __m128 s = _mm_loadu_ps(sp + (size_t)(x0 + i) * 2);
             const int m = _mm_movemask_ps(_mm_cmpneq_ps(a, s));
             ch |= (uint64_t)(((m >> 1) & 1) | ((m >> 2) & 2)) << i;
         }
+        if (!(hi & 1) && rp[(size_t)(x0 + hi) * 2 + 1] !=
+                             sp[(size_t)(x0 + hi) * 2 + 1])
+            ch |= UINT64_C(1) << hi;
         return ch & cand;
     }
 #endif
@@ -1204,7 +1219,6 @@ sum_flush_body(vpStereoTargets *st, vpEyeTarget *t, int last, const int CH)
 {
     const int PS = CH + 1, W = st->width, mw = st->mw;
     const int TW = t->ib->width, TH = t->ib->height;
-    const float maxopf = st->max_opacity_f;
     const int w0 = st->clo >> 6, w1 = st->chi >> 6;
     int r, c, w;
     size_t n;
@@ -1242,7 +1256,7 @@ sum_flush_body(vpStereoTargets *st, vpEyeTarget *t, int last, const int CH)
                         const unsigned q = (unsigned)(x + t->nu);
                         if (onrow && q < (unsigned)TW) {
                             float *px = tp + (size_t)q * PS;
-                            if (px[CH] < maxopf) {
+                            if (!sum_tfull(fullrow, q)) {
                                 const float inv = 1.0f / (1.0f - s[CH]);
                                 float col[3];
                                 for (c = 0; c < CH; c++)
@@ -1267,7 +1281,7 @@ sum_flush_body(vpStereoTargets *st, vpEyeTarget *t, int last, const int CH)
                 cand &= cand - 1;
                 if (onrow && q < (unsigned)TW) {
                     float *px = tp + (size_t)q * PS;
-                    if (px[CH] < maxopf) {
+                    if (!sum_tfull(fullrow, q)) {
                         const float inv = 1.0f / (1.0f - s[CH]);
                         float col[3];
                         for (c = 0; c < CH; c++)
@@ -1297,7 +1311,7 @@ sum_flush_body(vpStereoTargets *st, vpEyeTarget *t, int last, const int CH)
             const unsigned q = (unsigned)(x + t->nu);
             if (tr >= 0 && tr < TH && q < (unsigned)TW) {
                 float *px = t->ib->pix + ((size_t)tr * TW + q) * PS;
-                if (px[CH] < maxopf) {
+                if (!sum_tfull(t->full + (size_t)tr * t->fullw, q)) {
                     float col[3];
                     for (c = 0; c < CH; c++)
                         col[c] = sg[c];
