@@ -344,6 +344,47 @@ static void test_random_views_rgb(void **state)
     random_views(3);
 }
 
+/* A ray cutoff of 0: every pixel is full after its first sample, and an
+ * empty target pixel is not full (its opacity 0 reaches the cutoff, but
+ * no sample has); at angle 0 both eyes are the mono render in every
+ * nearest mode, grey and RGB. */
+static void test_cutoff_zero(void **state)
+{
+    static unsigned char img[48 * 48 * 4], l[48 * 48 * 4], r[48 * 48 * 4];
+    int ch, m, checked = 0;
+    (void)state;
+    for (ch = 1; ch <= 3; ch += 2) {
+        tu_small d;
+        vpContext *vpc = tu_small_scene(&d, ch);
+        const int type = ch == 1 ? VP_LUMINANCE : VP_RGB;
+        const size_t bytes = (size_t)48 * 48 * ch;
+        if (vpc == NULL)
+            fail_msg("tu_small_scene failed");
+        assert_int_equal(vpSetImage(vpc, img, 48, 48, 48 * ch, type), VP_OK);
+        assert_int_equal(vpCurrentMatrix(vpc, VP_MODEL), VP_OK);
+        assert_int_equal(vpRotate(vpc, VP_Y_AXIS, 30.0), VP_OK);
+        assert_int_equal(vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.0), VP_OK);
+        assert_int_equal(vpShadeTable(vpc), VP_OK);
+        assert_int_equal(vpRenderClassifiedVolume(vpc), VP_OK);
+        for (m = 0; m < 2; m++) {
+            const int mode = m ? VP_STEREO_MIDDLE_EYE : VP_STEREO_LEFT_EYE;
+            assert_int_equal(vpSeti(vpc, VP_STEREO_MODE, mode), VP_OK);
+            assert_int_equal(vpSeti(vpc, VP_STEREO_REPROJECTION,
+                                    VP_REPROJECT_NEAREST), VP_OK);
+            assert_int_equal(vpSetd(vpc, VP_STEREO_ANGLE, 0.0), VP_OK);
+            assert_int_equal(vpRenderStereo(vpc, l, r), VP_OK);
+            if (memcmp(l, img, bytes) != 0 || memcmp(r, img, bytes) != 0)
+                fail_msg("%d channel(s), mode %d: not the mono render (%zu / "
+                         "%zu bytes differ)", ch, mode,
+                         tu_count_diff(l, img, bytes),
+                         tu_count_diff(r, img, bytes));
+            checked++;
+        }
+        vpDestroyContext(vpc);
+    }
+    assert_int_equal(checked, 4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -351,6 +392,7 @@ int main(void)
         cmocka_unit_test(test_sums_match_explicit),
         cmocka_unit_test(test_random_views_grey),
         cmocka_unit_test(test_random_views_rgb),
+        cmocka_unit_test(test_cutoff_zero),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
