@@ -166,6 +166,8 @@ vpResult vp_rle_masks(vpContext *vpc, vpRLE *rle)
     }
     slice_boxes(rle, mask, nw, box);
     rle->mask = mask;
+    /* (boxes left from masks a caller dropped are part of that cache) */
+    vp_free(vpc, rle->slice_box);
     rle->slice_box = box;
     rle->mask_base = base;
     rle->mask_words = nw;
