@@ -15,8 +15,6 @@
 
 #include "vp_internal.h"
 
-/* The scanline body is stamped out per parameter count; without the forced
- * inline GCC may keep one generic copy. */
 
 vpResult vpSetClassifierTable(vpContext *vpc, int param_num, int param_field,
                               float *table, int table_size)
@@ -244,6 +242,8 @@ static int reserve(vpContext *vpc, unsigned char **buf, size_t *cap,
 
 /* Classifies xlen voxels xstride bytes apart into records at data and run
  * bytes at *runs; returns the number of records. */
+/* (forced inline, stamped out per parameter count: otherwise GCC may
+ * keep one generic copy) */
 static FORCE_INLINE size_t encode_scanline(const Plan *pl,
                                            const unsigned char *vox,
                                            ptrdiff_t xstride, int xlen,

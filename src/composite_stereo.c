@@ -104,6 +104,22 @@ seg_onto(vpStereoTargets *st, vpEyeTarget *t, float *sg, size_t ti,
     seg_onto_px(st, t, sg, t->ib->pix + ti * (CH + 1), t->ib->lnk + ti, CH);
 }
 
+/* Row and column of a pixel index of the rendered image, without a
+ * division (a flush can have one open segment per rendered pixel): the
+ * double product is within 1 of the quotient. */
+static inline void sum_rowcol(const vpStereoTargets *st, size_t idx, int *r,
+                              int *x)
+{
+    const int W = st->width;
+    int64_t q = (int64_t)((double)idx * (1.0 / W));
+    if (q * W > (int64_t)idx)
+        q--;
+    else if ((q + 1) * W <= (int64_t)idx)
+        q++;
+    *r = (int)q;
+    *x = (int)((int64_t)idx - q * W);
+}
+
 /* Composite every open segment of target t onto its pixel and empty it.
  * The open segments are listed as they open, so a flush costs what was
  * re-projected, not the size of the image. */
@@ -111,28 +127,21 @@ static inline __attribute__((always_inline)) void
 flush_body(vpStereoTargets *st, vpEyeTarget *t, const int CH)
 {
     const int SS = CH + 1;
-    const int W = st->width, TW = t->ib->width, TH = t->ib->height;
+    const int TW = t->ib->width, TH = t->ib->height;
     size_t n;
     int c;
-    /* idx / W without a division (a flush can have one open segment per
-     * rendered pixel): the double product is within 1 of the quotient */
-    const double invW = 1.0 / W;
     for (n = 0; n < t->nopen; n++) {
         const uint32_t idx = t->open[n];
         float *sg = t->seg + (size_t)idx * SS;
-        int64_t r;
+        int r, x;
         /* a segment closed early (close_if_full) stays listed, emptied:
          * opacity 0 and, as a segment only ever takes samples of opacity
          * above 0, every lane 0 (on opaque brainsmall 85 % of the list) */
         if (!(sg[CH] > 0.0f))
             continue;
-        r = (int64_t)((double)idx * invW);
-        if (r * W > (int64_t)idx)
-            r--;
-        else if ((r + 1) * W <= (int64_t)idx)
-            r++;
-        const int tq = (int)r + t->nv;
-        const int tp = (int)((int64_t)idx - r * W) + t->nu;
+        sum_rowcol(st, idx, &r, &x);
+        const int tq = r + t->nv;
+        const int tp = x + t->nu;
         if (tq >= 0 && tq < TH && tp >= 0 && tp < TW)
             seg_onto(st, t, sg, (size_t)tq * TW + tp, CH);
         else
@@ -874,20 +883,6 @@ static inline uint64_t sum_bits(const uint64_t *row, int nw, int n, int b)
     if (o != 0)
         x |= sum_word(row, nw, n, w + 1) << (64 - o);
     return x;
-}
-
-/* i / W for a pixel index of the rendered image (no division) */
-static inline void sum_rowcol(const vpStereoTargets *st, size_t idx, int *r,
-                              int *x)
-{
-    const int W = st->width;
-    int64_t q = (int64_t)((double)idx * (1.0 / W));
-    if (q * W > (int64_t)idx)
-        q--;
-    else if ((q + 1) * W <= (int64_t)idx)
-        q++;
-    *r = (int)q;
-    *x = (int)((int64_t)idx - q * W);
 }
 
 /* "over" of segment (col, a) onto target pixel px (column q of a row

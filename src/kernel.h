@@ -32,16 +32,7 @@ static inline int vp_mask_change(const uint64_t *tm, const uint64_t *bm,
             return (int)(nw * 64);
         x = (tm[w] ^ ft) | (bm[w] ^ fb);
     }
-#if defined(__GNUC__)
-    return (int)(w * 64) + __builtin_ctzll(x);
-#else
-    {
-        int b = 0;
-        while (!((x >> b) & 1))
-            b++;
-        return (int)(w * 64) + b;
-    }
-#endif
+    return (int)(w * 64) + vp_ctz64(x);
 }
 
 /* Length of the run of opaque pixels starting at p, following and then

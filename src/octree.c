@@ -24,14 +24,6 @@
 
 #include "vp_internal.h"
 
-/* Shared with raw.c, which declares them too (vp_internal.h is another
- * agent's file). */
-int vp_octree_prepare(vpContext *vpc);
-int vp_octree_block(const vpContext *vpc);
-int vp_octree_span_cap(const vpContext *vpc);
-int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
-                    int *spans);
-int vp_octree_size(const vpContext *vpc);
 
 #define OCT_HEADER_WORDS 14
 #define OCT_MAX_LEVELS 16        /* levels must be below this */

@@ -18,12 +18,6 @@
 
 #include "vp_internal.h"
 
-/* From octree.c (vp_internal.h belongs to another agent). */
-int vp_octree_prepare(vpContext *vpc);
-int vp_octree_block(const vpContext *vpc);
-int vp_octree_span_cap(const vpContext *vpc);
-int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
-                    int *spans);
 
 
 

@@ -12,10 +12,6 @@
 
 #include "vp_internal.h"
 
-/* The transpose body is stamped out per record size; without the forced
- * inline GCC keeps one copy and calls memcpy for every voxel. */
-
-
 /* Bytes vp_rle_put_pair writes for one run: a run longer than 255 costs
  * a "255, 0" pair for each extra 255. */
 static inline size_t run_bytes(unsigned len)
@@ -213,6 +209,8 @@ typedef struct {
  * per (write, bpv) pair with both constant; everything is in locals so the
  * compiler need not reload the Transpose after each store.
  */
+/* (forced inline, stamped out per record size: otherwise GCC keeps one
+ * copy and calls memcpy for every voxel) */
 static FORCE_INLINE void transpose_pass(const Transpose *tp, const int write,
                                         const size_t bpv)
 {

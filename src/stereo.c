@@ -333,8 +333,8 @@ static vpResult target_alloc(vpContext *vpc, int e, vpEyeTarget *t, int w,
 }
 
 /* Segments read off the sums (VP_REPROJECT_NEAREST): per target the bit
- * masks of pending rendered pixels and full target pixels, and the
- * rendered image's masks of explicit and full pixels, all zero for the
+ * masks of pending and explicit rendered pixels and of full target
+ * pixels, and the rendered image's mask of full pixels, all zero for the
  * render.  (The sums at a segment's start live in the target's segment
  * slots, zero between renders like the segments.) */
 static vpResult sums_alloc(vpContext *vpc, vpStereoTargets *st,
@@ -349,7 +349,7 @@ static vpResult sums_alloc(vpContext *vpc, vpStereoTargets *st,
     st->mw = mw;
     /* the rendered rows' masks and counts, and each thread band's fill
      * queue (a pixel at most once a row) */
-    m = scratch(vpc, 14, rw * sizeof(uint64_t) + (size_t)h * sizeof(int) +
+    m = scratch(vpc, 12, rw * sizeof(uint64_t) + (size_t)h * sizeof(int) +
                 fq * 5 * sizeof(float), &fresh);
     if (m == NULL)
         return vp_error(vpc, VPERROR_NO_MEMORY);
@@ -364,7 +364,7 @@ static vpResult sums_alloc(vpContext *vpc, vpStereoTargets *st,
         const size_t tn = (size_t)t->ib->height * tw;
         const size_t bytes = (2 * rw + tn) * sizeof(uint64_t) +
                              (size_t)h * sizeof(int);
-        uint64_t *tm = scratch(vpc, 12 + e, bytes, &fresh);
+        uint64_t *tm = scratch(vpc, 10 + e, bytes, &fresh);
         if (tm == NULL)
             return vp_error(vpc, VPERROR_NO_MEMORY);
         memset(tm, 0, bytes);

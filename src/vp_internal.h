@@ -199,8 +199,9 @@ struct _vp_context {
      * target's opacity-correction tables with the ratio they were built
      * for (0: none yet), which rarely changes from one render to the next;
      * VP_REPROJECT_SUBPIXEL: per target, the segments' offsets and the
-     * target pixels' offset sums */
-#define VP_STEREO_NBUF 15
+     * target pixels' offset sums; segments read off the sums: per target
+     * its bit masks, and the rendered rows' masks with the fill queues */
+#define VP_STEREO_NBUF 13
     void *stereo_buf[VP_STEREO_NBUF];
     size_t stereo_cap[VP_STEREO_NBUF];
     double stereo_corr_ratio[2];
@@ -365,6 +366,14 @@ vpResult vp_read_alloc(vpContext *vpc, int fd, size_t n, const char *use,
 
 /* ---- octree.c ---- */
 void vp_destroy_octree(vpContext *vpc);
+/* The octree's spans of non-transparent voxels for the raw renderer
+ * (raw.c): prepare, its block size, the ints a call may write, and the
+ * (start, end) pairs of scanline (j, k) along axis within [0, ilen). */
+int vp_octree_prepare(vpContext *vpc);
+int vp_octree_block(const vpContext *vpc);
+int vp_octree_span_cap(const vpContext *vpc);
+int vp_octree_spans(const vpContext *vpc, int axis, int j, int k, int ilen,
+                    int *spans);
 /* vpGeti(VP_MMOCTREE_SIZE) */
 int vp_octree_size(const vpContext *vpc);
 
